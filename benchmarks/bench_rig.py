@@ -5,7 +5,8 @@ Prints, from one process:
 * lockstep steps per second of ``ridelab run`` (sim node <-> controller node, recorder
   attached), from the recorder's receive times of ``/vehicle/state``; the ratio to
   real time at 1 kHz (target >= 3x) and to a baseline measured here: a plain rclpy
-  ping-pong of the same message types as message objects (spin + callbacks);
+  ping-pong of the same message types as message objects (spin + callbacks), with the
+  rig's environment (Fast DDS profile included);
 * realtime mode at 1 kHz: loop period p50/p99 and the share of periods over 1.5 ms
   (target < 1 %), command round trip p50/p99, from ``/rig/status`` in the bag;
 * for both, the CPU time of each node per step (user + system, from ``/proc``): less
@@ -73,10 +74,11 @@ PONG = textwrap.dedent(
 
 
 def baseline_pingpong(n: int, domain: int) -> float:
-    """Round trips per second of a plain rclpy ping-pong with message objects."""
-    import os
+    """Round trips per second of a plain rclpy ping-pong with message objects, in the
+    environment ``ridelab run`` gives its nodes (domain, discovery, Fast DDS profile)."""
+    from suspension_sim.launcher import fastdds_profile, node_environment
 
-    env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_LOCALHOST_ONLY="1")
+    env = node_environment(domain, fastdds_profile_file=fastdds_profile())
     pong = subprocess.Popen([sys.executable, "-c", PONG], env=env)
     try:
         out = subprocess.run(

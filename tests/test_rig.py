@@ -90,6 +90,18 @@ def test_lockstep_equals_offline_and_repeats_on_the_recorded_road(tmp_path):
     assert_same_states(live1, offline)
     # the summary names the headline metrics
     assert "a_w" in r1.stdout and "DLC" in r1.stdout
+    # the nodes ran with the rig's Fast DDS profile, which the run's configuration records
+    # and Fast DDS parsed (it logs an XMLPARSER error for a file it cannot read)
+    import json
+
+    from suspension_sim.launcher import fastdds_profile
+
+    logs = out1.parent / (out1.name + ".logs")
+    middleware = json.loads((logs / "config.json").read_text())["middleware"]
+    assert middleware["fastdds_profiles_file"] == str(fastdds_profile())
+    assert "nack_supression_duration" in middleware["fastdds_profiles_xml"]
+    for log in logs.glob("*.log"):
+        assert "XMLPARSER" not in log.read_text(), log.name
 
 
 def test_bad_parameter_fails_fast_with_the_nodes_message(tmp_path):

@@ -87,3 +87,34 @@ def test_validation_of_tuples_equals_arrays():
         expected = validate_command(1, np.array(coef), np.zeros(2), np.array(c_max), accepted)
         assert validate_command(1, coef, (0.0, 0.0), c_max, accepted) == expected
     assert "above c_max 4000" in validate_command(1, (1.0, 4001.0), (0.0, 0.0), c_max, accepted)
+
+
+def test_fastdds_profile_sets_the_writers_nack_suppression():
+    """The installed profile is Fast DDS XML whose default DataWriter ignores NACKs for 5 ms
+    after sending (Fast DDS's 0 wakes the event thread per sample and reader)."""
+    import xml.etree.ElementTree as ET
+
+    from suspension_sim.launcher import fastdds_profile
+
+    path = fastdds_profile()
+    assert path.parent.name == "config" and path.parent.parent.name == "suspension_sim"
+    ns = {"d": "http://www.eprosima.com"}
+    writers = ET.parse(path).getroot().findall("d:profiles/d:data_writer", ns)
+    assert [w.get("is_default_profile") for w in writers] == ["true"]
+    nack = writers[0].find("d:times/d:nack_supression_duration", ns)
+    assert int(nack.find("d:sec", ns).text) == 0
+    assert int(nack.find("d:nanosec", ns).text) == 5_000_000
+
+
+def test_node_environment_sets_the_profile_unless_the_user_has_one(monkeypatch, tmp_path):
+    from suspension_sim.launcher import FASTDDS_PROFILES_VAR, node_environment
+
+    rig = tmp_path / "rig.xml"
+    monkeypatch.delenv(FASTDDS_PROFILES_VAR, raising=False)
+    env = node_environment(42, fastdds_profile_file=rig)
+    assert env[FASTDDS_PROFILES_VAR] == str(rig)
+    assert env["ROS_DOMAIN_ID"] == "42" and env["ROS_LOCALHOST_ONLY"] == "1"
+    assert FASTDDS_PROFILES_VAR not in node_environment(42)
+    monkeypatch.setenv(FASTDDS_PROFILES_VAR, "/mine.xml")
+    assert node_environment(42, fastdds_profile_file=rig)[FASTDDS_PROFILES_VAR] == "/mine.xml"
+

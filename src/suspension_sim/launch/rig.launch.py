@@ -10,11 +10,21 @@ for users with a ROS 2 distribution. Kept thin on purpose: no logic lives here.
 """
 
 from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument, EmitEvent, RegisterEventHandler
+from launch.actions import (
+    DeclareLaunchArgument,
+    EmitEvent,
+    RegisterEventHandler,
+    SetEnvironmentVariable,
+)
 from launch.event_handlers import OnProcessExit
 from launch.events import Shutdown
-from launch.substitutions import LaunchConfiguration
+from launch.substitutions import EnvironmentVariable, LaunchConfiguration, PathJoinSubstitution
 from launch_ros.actions import Node
+from launch_ros.substitutions import FindPackageShare
+
+#: Fast DDS profile of the rig (docs/rig.md, "Fast DDS profile"); a profile already named
+#: by the environment is kept, as ``ridelab run`` does.
+PROFILE = "FASTDDS_DEFAULT_PROFILES_FILE"
 
 
 def generate_launch_description() -> LaunchDescription:
@@ -31,6 +41,15 @@ def generate_launch_description() -> LaunchDescription:
         [
             DeclareLaunchArgument("params_file", description="ROS 2 parameter YAML of the rig"),
             DeclareLaunchArgument("bag", default_value="ridelab_run", description="bag directory"),
+            SetEnvironmentVariable(
+                PROFILE,
+                EnvironmentVariable(
+                    PROFILE,
+                    default_value=PathJoinSubstitution(
+                        [FindPackageShare("suspension_sim"), "config", "fastdds_rig.xml"]
+                    ),
+                ),
+            ),
             Node(
                 package="suspension_sim",
                 executable="recorder",

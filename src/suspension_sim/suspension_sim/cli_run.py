@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import signal
 import sys
 import time
@@ -362,9 +363,11 @@ def rig_nodes(args: argparse.Namespace, plan: dict[str, Any], config_file: Path)
 
 def run(args: argparse.Namespace) -> int:
     from suspension_sim.launcher import (
+        FASTDDS_PROFILES_VAR,
         LaunchError,
         NodeSpec,
         ProcessGroup,
+        fastdds_profile,
         node_environment,
         reserve_domain_id,
         write_params_file,
@@ -374,6 +377,21 @@ def run(args: argparse.Namespace) -> int:
     out: Path = plan["out"]
     if out.exists():
         raise ValueError(f"--out: {str(out)!r} exists already (choose a new bag path)")
+    # the DDS settings are part of the run (they change its timing, not its states)
+    try:
+        profile = Path(os.environ.get(FASTDDS_PROFILES_VAR) or fastdds_profile())
+    except LaunchError as exc:
+        print(f"ridelab run: error: {exc}", file=sys.stderr)
+        return 1
+    try:
+        profile_xml = profile.read_text()
+    except OSError as exc:
+        raise ValueError(f"{FASTDDS_PROFILES_VAR}: cannot read {str(profile)!r}: {exc}") from exc
+    plan["config"]["middleware"] = {
+        "rmw_implementation": os.environ.get("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp"),
+        "fastdds_profiles_file": str(profile),
+        "fastdds_profiles_xml": profile_xml,
+    }
     log_dir = out.parent / (out.name + ".logs")
     log_dir.mkdir(parents=True, exist_ok=True)
     config_file = log_dir / "config.json"
@@ -411,7 +429,9 @@ def run(args: argparse.Namespace) -> int:
             server.start()
             print(f"ridelab run: Rerun web viewer at {server.web_url}", file=sys.stderr)
         with reserve_domain_id(args.domain_id) as domain_id:
-            env = node_environment(domain_id, localhost_only=not args.no_localhost_only)
+            env = node_environment(
+                domain_id, localhost_only=not args.no_localhost_only, fastdds_profile_file=profile
+            )
             say(f"ridelab run: ROS_DOMAIN_ID={domain_id}, logs in {log_dir}")
             with ProcessGroup(env, log_dir, params_file) as group:
                 for spec in nodes[:-1]:

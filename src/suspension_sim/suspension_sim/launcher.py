@@ -239,13 +239,51 @@ def reserve_domain_id(
     raise LaunchError(f"no free ROS_DOMAIN_ID in [{low}, {high})")
 
 
-def node_environment(domain_id: int, localhost_only: bool = True) -> dict[str, str]:
-    """The environment of a child node: this one, with the run's domain and discovery."""
+#: Environment variable naming Fast DDS's XML profile file (Fast DDS 3).
+FASTDDS_PROFILES_VAR = "FASTDDS_DEFAULT_PROFILES_FILE"
+
+
+def fastdds_profile() -> Path:
+    """The rig's Fast DDS profile, ``share/suspension_sim/config/fastdds_rig.xml``.
+
+    It sets the reliable writers' NACK suppression to 5 ms (Fast DDS's default 0 wakes
+    the event thread on every sample to every reader; the file says why, docs/rig.md
+    what it measured).
+
+    Raises
+    ------
+    LaunchError
+        When ``suspension_sim`` is not in the ament index or its share has no profile.
+    """
+    from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
+
+    try:
+        path = Path(get_package_share_directory("suspension_sim")) / "config" / "fastdds_rig.xml"
+    except PackageNotFoundError:
+        raise LaunchError(
+            "package 'suspension_sim' is not in the ament index; run 'make setup'"
+        ) from None
+    if not path.is_file():
+        raise LaunchError(f"Fast DDS profile {path} is missing; run 'make setup' to install it")
+    return path
+
+
+def node_environment(
+    domain_id: int, localhost_only: bool = True, fastdds_profile_file: Path | None = None
+) -> dict[str, str]:
+    """The environment of a child node: this one, with the run's domain and discovery.
+
+    ``fastdds_profile_file`` (the rig's :func:`fastdds_profile`) becomes
+    ``FASTDDS_DEFAULT_PROFILES_FILE`` unless that is set already: a profile of the user's
+    own wins (docs/rig.md says what to copy into it).
+    """
     env = dict(os.environ)
     env["ROS_DOMAIN_ID"] = str(domain_id)
     if localhost_only:
         env["ROS_LOCALHOST_ONLY"] = "1"
         env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    if fastdds_profile_file is not None and not env.get(FASTDDS_PROFILES_VAR):
+        env[FASTDDS_PROFILES_VAR] = str(fastdds_profile_file)
     env["PYTHONUNBUFFERED"] = "1"
     env.setdefault("RCUTILS_COLORIZED_OUTPUT", "0")
     return env
