@@ -118,3 +118,31 @@ def test_node_environment_sets_the_profile_unless_the_user_has_one(monkeypatch, 
     monkeypatch.setenv(FASTDDS_PROFILES_VAR, "/mine.xml")
     assert node_environment(42, fastdds_profile_file=rig)[FASTDDS_PROFILES_VAR] == "/mine.xml"
 
+
+@pytest.mark.parametrize("vehicle", ["verros2005", "semar-t"])
+def test_fused_state_encoding_equals_field_by_field(vehicle):
+    """``SimCore.write_state``'s one compiled call (``measure_state_fields``) writes the same
+    ``VehicleState`` fields as the field-by-field path used for other layouts."""
+    from suspension_sim.road_buffer import RoadBuffer
+    from suspension_sim.sim_core import SimCore
+
+    from suspension_interfaces.msg import VehicleState
+
+    x = np.arange(40_000) * 0.01
+    road = RoadBuffer(n_tracks=2)
+    road.add(0, 0.01, 0.02 * np.sin(1.3 * x), 0.015 * np.cos(0.7 * x))
+    fused, plain = (SimCore.from_spec(vehicle, speed_mps=20.0, dt_s=1e-3) for _ in range(2))
+    codecs = (FixedLayoutCodec(VehicleState), FixedLayoutCodec(VehicleState))
+    plain._blocks(codecs[1])  # the scalar views; then as for a layout without blocks:
+    plain._blocks = lambda codec: None
+    n = fused.n_corners
+    for k in range(300):
+        for core, codec in zip((fused, plain), codecs, strict=True):
+            core.write_state(codec, road)
+        # every field (the bytes may differ in CDR padding, which the serialiser leaves as is)
+        for name in codecs[0].fields:
+            assert np.array_equal(codecs[0][name], codecs[1][name]), f"step {k}: {name}"
+        coef = np.full(n, 500.0 + 10.0 * (k % 7))
+        for core in (fused, plain):
+            core.step(road, 1, coef, np.zeros(n))
+    assert codecs[0]["heave_m"][0] != 0.0 and codecs[0]["contact"].any()

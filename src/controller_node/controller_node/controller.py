@@ -174,7 +174,6 @@ class ControllerNode(Node):
         self._coef = np.zeros(MAX_CORNERS)
         self._force = np.zeros(MAX_CORNERS)
         self._meas = np.zeros((MAX_CORNERS, laws.N_MEAS))
-        self._meas_t = np.zeros((laws.N_MEAS, MAX_CORNERS))
         self._memory = np.zeros((MAX_CORNERS, laws.N_MEMORY))
         self._n = -1  # no state seen yet
         self._meas_n = self._meas[:0]
@@ -257,7 +256,7 @@ class ControllerNode(Node):
             rows.append(delta // (8 * MAX_CORNERS))
         self._off_block = first
         self._block_rows = max(rows) + 1
-        self._rows = np.array(rows, dtype=np.intp)
+        self._rows = np.array(rows, dtype=np.int64)
 
         cc = FixedLayoutCodec(DamperCommand, DamperCommand(controller=self._spec))
         self._cmd_codec = cc
@@ -292,10 +291,12 @@ class ControllerNode(Node):
             return
         block = np.frombuffer(
             data, dtype="<f8", count=self._block_rows * MAX_CORNERS, offset=self._off_block
-        ).reshape(self._block_rows, MAX_CORNERS)
-        np.take(block, self._rows, axis=0, out=self._meas_t)
-        self._meas[:] = self._meas_t.T
-        self._answer(step, t, n, sec, nsec)
+        )
+        mode = laws.compute_command_from_block(
+            self._law_id, self._gains, block, self._rows, n, self._law_dt_s(t), self._meas,
+            self._memory, self._coef, self._force, self._v_coef, self._v_force,
+        )  # fmt: skip
+        self._publish(step, mode, n, sec, nsec)
 
     def on_state(self, msg: VehicleState) -> None:
         """Answer one state given as an rclpy message."""
@@ -322,12 +323,18 @@ class ControllerNode(Node):
         self._publish(step, laws.MODE_PASSIVE, n, sec, nsec)
         return False
 
-    def _answer(self, step: int, t: float, n: int, sec: int, nsec: int) -> None:
+    def _law_dt_s(self, t: float) -> float:
+        """The law's period for a state at ``t``: ``dt_s``, or the time since the last state
+        (0 for the first one or when time does not advance)."""
         dt = self._dt_fixed_s
         if dt <= 0.0:
             prev = self._prev_time_s
             dt = t - prev if prev is not None and t > prev else 0.0
         self._prev_time_s = t
+        return dt
+
+    def _answer(self, step: int, t: float, n: int, sec: int, nsec: int) -> None:
+        dt = self._law_dt_s(t)
         mode = laws.compute_command(
             self._law_id, self._gains, self._meas_n, dt, self._memory_n, self._coef, self._force
         )

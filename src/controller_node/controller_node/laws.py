@@ -442,3 +442,46 @@ def compute_command(law_id, gains, meas, dt_s, memory, out_coef, out_force):
         elif c > c_max:
             out_coef[i] = c_max
     return MODE_COEFFICIENT
+
+
+@njit(cache=True)
+def compute_command_from_block(
+    law_id, gains, block, rows, n, dt_s, meas, memory, coef, force, out_coef, out_force
+):
+    """:func:`compute_command` on measurements read from a ``VehicleState``'s CDR bytes.
+
+    The controller node's path for one state, in one compiled call: gather the
+    measurements, run the law, write the command's arrays.
+
+    Parameters
+    ----------
+    block : ndarray, shape (n_rows * n_max,)
+        The state's per-corner ``float64[n_max]`` fields that hold :data:`MEAS_FIELDS`,
+        back to back (a view of the received bytes), ``n_max = meas.shape[0]``.
+    rows : ndarray of int64, shape (N_MEAS,)
+        Row in ``block`` of each :data:`MEAS_FIELDS` column.
+    n : int
+        Corners of the state (``corner_count``), ``1 <= n <= n_max``.
+    meas, memory : ndarray, shapes (n_max, N_MEAS), (n_max, N_MEMORY)
+        Measurement scratch and the law's state (its first ``n`` rows are used).
+    coef, force : ndarray, shape (n_max,)
+        The law's outputs (:func:`compute_command` writes the first ``n``).
+    out_coef, out_force : ndarray, shape (n_max,)
+        The command's ``coefficient_nspm`` and ``force_n`` (views of its buffer): set to
+        ``coef`` and ``force``.
+
+    Returns
+    -------
+    int
+        The command's mode, as :func:`compute_command`.
+    """
+    n_max = meas.shape[0]
+    for col in range(rows.shape[0]):
+        base = rows[col] * n_max
+        for i in range(n):
+            meas[i, col] = block[base + i]
+    mode = compute_command(law_id, gains, meas[:n], dt_s, memory[:n], coef, force)
+    for i in range(n_max):
+        out_coef[i] = coef[i]
+        out_force[i] = force[i]
+    return mode

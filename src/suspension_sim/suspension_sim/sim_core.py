@@ -99,6 +99,41 @@ def vehicle_state_fields(p, meas, aux, out):
 
 
 @njit(cache=True)
+def measure_state_fields(
+    p, x, heights, start_index, dx_m, x_front_m, speed_mps, dt, delays, tracks, rz3, rv3,
+    mode, cmd_c, cmd_f, meas, body, aux, work, fields, corners_a, contact, corners_b, body_msg,
+    body_order,
+):  # fmt: skip
+    """Steps 1 and 2 of the module docstring and the ``VehicleState`` fields, in one call.
+
+    :func:`~suspension_sim.kernels.stage_road_inputs` (into ``rz3``, ``rv3``), then
+    :func:`~suspension_sim.kernels.corner_measurements` of ``x`` and
+    :func:`vehicle_state_fields` (into ``fields``), then the message's views:
+    ``corners_a`` (float64, rows 0-11 of ``fields``), ``contact`` (uint8, row 12),
+    ``corners_b`` (float64, rows 13-14) and ``body_msg[j, 0] = body[body_order[j]]``. Returns False, before measuring, when the
+    road under a wheel is missing (not finite) at a stage time.
+    """
+    stage_road_inputs(
+        heights, start_index, dx_m, x_front_m, speed_mps, dt, delays, tracks, rz3, rv3
+    )
+    for s in range(3):
+        for i in range(rz3.shape[1]):
+            if not np.isfinite(rz3[s, i]):
+                return False
+    corner_measurements(p, x, rz3[0], rv3[0], mode, cmd_c, cmd_f, meas, body, aux, work)
+    vehicle_state_fields(p, meas, aux, fields)
+    for i in range(fields.shape[1]):
+        for r in range(12):
+            corners_a[r, i] = fields[r, i]
+        contact[i] = fields[12, i]
+        corners_b[0, i] = fields[13, i]
+        corners_b[1, i] = fields[14, i]
+    for j in range(body_order.shape[0]):
+        body_msg[j, 0] = body[body_order[j]]
+    return True
+
+
+@njit(cache=True)
 def state_fields_from_run(p, rec_x, road_z, road_v, rec_cmd, corner_out, body_out):
     """``VehicleState`` fields of every state of a closed-loop run.
 
@@ -161,6 +196,7 @@ class SimCore:
         self.controller = controller
         self._memory = np.zeros((self.n_corners, 4))
         self._inputs_for = -1
+        self._max_delay_m = float(self.stepper.delays.max(initial=0.0))
 
     @classmethod
     def from_spec(cls, vehicle_spec: str, *, speed_mps: float, dt_s: float, controller=None):
@@ -186,7 +222,8 @@ class SimCore:
         return self.speed_mps * (k * self.dt_s)
 
     def rear_distance_m(self, k: int) -> float:
-        return self.front_distance_m(k) - float(self.stepper.delays.max(initial=0.0))
+        """Rearmost wheel's distance at the start of step ``k``, m."""
+        return self.front_distance_m(k) - self._max_delay_m
 
     # -- per step ----------------------------------------------------------------------
     def _road_inputs(self, road) -> None:
@@ -198,11 +235,15 @@ class SimCore:
             self.speed_mps, self.dt_s, st.delays, st.tracks, st.rz3, st.rv3,
         )  # fmt: skip
         if not np.all(np.isfinite(st.rz3)):
-            raise ValueError(
-                f"step {st.k}: road missing under a wheel at distance "
-                f"{self.front_distance_m(st.k):.3f} m (front axle)"
-            )
+            self._road_missing()
         self._inputs_for = st.k
+
+    def _road_missing(self):
+        k = self.stepper.k
+        raise ValueError(
+            f"step {k}: road missing under a wheel at distance "
+            f"{self.front_distance_m(k):.3f} m (front axle)"
+        )
 
     def measure(self, road) -> np.ndarray:
         """Measurements of the current state (shape (nc, 9)); fills :attr:`fields` too."""
@@ -222,39 +263,50 @@ class SimCore:
             try:
                 blocks = (
                     codec.block(msg_order),
-                    np.array([BODY_FIELDS.index(n) for n in msg_order]),
+                    np.array([BODY_FIELDS.index(n) for n in msg_order], dtype=np.int64),
                     codec.block(list(CORNER_FIELDS[:12])),
                     codec["contact"],
                     codec.block(list(CORNER_FIELDS[13:])),
                 )
             except ValueError:  # another layout: field by field
                 blocks = None
-            self._block_codec, self._block_views = codec, blocks
+            scalars = tuple(
+                codec[name] for name in ("step", "sim_time_s", "distance_m", "speed_mps")
+            ) + (codec["corner_count"],)
+            self._block_codec, self._block_views, self._scalar_views = codec, blocks, scalars
         return self._block_views
 
     def write_state(self, codec, road) -> None:
-        """Write ``VehicleState`` of the current state into a FixedLayoutCodec's buffer."""
-        self.measure(road)
-        f = self.fields
-        body = self.stepper.body
+        """Write ``VehicleState`` of the current state into a FixedLayoutCodec's buffer.
+
+        The codec's default layout is filled by one compiled call
+        (:func:`measure_state_fields`); another layout field by field.
+        """
         blocks = self._blocks(codec)
+        st = self.stepper
+        k = st.k
         if blocks is not None:
             body_view, perm, corners_a, contact, corners_b = blocks
-            body_view[:, 0] = body[perm]
-            corners_a[:] = f[:12]
-            contact[:] = f[12]
-            corners_b[:] = f[13:]
+            if not measure_state_fields(
+                self.p, st.x, road.heights, road.start_index, road.dx_m,
+                self.front_distance_m(k), self.speed_mps, self.dt_s, st.delays, st.tracks,
+                st.rz3, st.rv3, st.mode, st.coef, st.force, st.meas, st.body, st.aux, st.work,
+                self.fields, corners_a, contact, corners_b, body_view, perm,
+            ):  # fmt: skip
+                self._road_missing()
+            self._inputs_for = k
         else:
+            self.measure(road)
             for r, name in enumerate(CORNER_FIELDS):
-                codec[name][:] = f[r]
+                codec[name][:] = self.fields[r]
             for j, name in enumerate(BODY_FIELDS):
-                codec[name][0] = body[j]
-        k = self.stepper.k
-        codec["step"][0] = k
-        codec["sim_time_s"][0] = k * self.dt_s
-        codec["distance_m"][0] = self.front_distance_m(k)
-        codec["speed_mps"][0] = self.speed_mps
-        codec["corner_count"][0] = self.n_corners
+                codec[name][0] = st.body[j]
+        v_step, v_time, v_dist, v_speed, v_count = self._scalar_views
+        v_step[0] = k
+        v_time[0] = k * self.dt_s
+        v_dist[0] = self.front_distance_m(k)
+        v_speed[0] = self.speed_mps
+        v_count[0] = self.n_corners
 
     def command_in_process(self, out_coef: np.ndarray, out_force: np.ndarray) -> int:
         """Run the in-process law on the last measurements; returns the mode."""

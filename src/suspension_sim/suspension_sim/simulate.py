@@ -410,6 +410,21 @@ def write_csv(result: SimulationResult, path: str | Path, *, precision: int = 10
     return path
 
 
+@njit(cache=True)
+def actuated_rk4_step(p, x, rz3, rv3, mode, cmd_c, cmd_f, act, dt, coef, force, x_new, aux, work):
+    """One step of the sim node: the damper actuator, then one RK4 step; False on divergence.
+
+    :func:`actuator.apply_actuator` turns the held command ``(mode, cmd_c, cmd_f)`` into what
+    the damper gives over the step (``coef``, ``force``, updating ``act``), then
+    :func:`kernels.rk4_step` advances ``x`` to ``x_new`` with it, and
+    :func:`kernels.state_ok` checks the result: the order of ``kernels.simulate_closed_loop``,
+    in one compiled call (the node pays the dispatch once per step, not three times).
+    """
+    apply_actuator(p, coef.shape[0], mode, cmd_c, cmd_f, act, dt, coef, force)
+    K.rk4_step(p, x, rz3, rv3, mode, coef, force, dt, x_new, aux, work)
+    return K.state_ok(p, x_new)
+
+
 class Stepper:
     """One-step-at-a-time access to the kernels, for the ROS sim node.
 
@@ -486,16 +501,11 @@ class Stepper:
         self.mode = int(mode)
         self._cmd_c[:] = coef
         self._cmd_f[:] = force
-        apply_actuator(
-            self.p, self.coef.shape[0], self.mode, self._cmd_c, self._cmd_f, self.act,
-            self.dt_s, self.coef, self.force,
-        )  # fmt: skip
-        K.rk4_step(
+        if not actuated_rk4_step(
             self.p, self.x, np.ascontiguousarray(rz3, dtype=np.float64),
-            np.ascontiguousarray(rv3, dtype=np.float64), self.mode, self.coef, self.force,
-            self.dt_s, self._xn, self.aux, self.work,
-        )  # fmt: skip
-        if not K.state_ok(self.p, self._xn):
+            np.ascontiguousarray(rv3, dtype=np.float64), self.mode, self._cmd_c, self._cmd_f,
+            self.act, self.dt_s, self.coef, self.force, self._xn, self.aux, self.work,
+        ):  # fmt: skip
             raise _diverged(self.k, self.dt_s)
         self.x, self._xn = self._xn, self.x
         self.k += 1
