@@ -55,6 +55,10 @@ STATS_WINDOW = 5000
 #: Wall time the sim node waits, at the end, for every subscriber (the recorder) to
 #: acknowledge every message before it leaves the graph, s.
 ACK_TIMEOUT_S = 10.0
+#: Lockstep and free modes take queued ``/road/segments`` every this many steps (and
+#: whenever the buffer does not reach the next step, ``_ensure_road``): an empty take costs
+#: a few microseconds, and segments arrive metres ahead of the wheels.
+SEGMENT_POLL_STEPS = 32
 #: Realtime mode: the last part of a period spent spinning instead of sleeping, s
 #: (absorbs the kernel's wake-up latency; at most a quarter of the period).
 SPIN_S = 100e-6
@@ -359,6 +363,7 @@ class SimNode:
         from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 
         self._ws = _rclpy.WaitSet(2, 0, 0, 0, 0, 0, node.context.handle)
+        self._ws_cmd = _rclpy.WaitSet(1, 0, 0, 0, 0, 0, node.context.handle)
         # command held over the step
         nc = self.core.n_corners
         self.mode = 0
@@ -423,10 +428,18 @@ class SimNode:
                 return cmd
 
     def _wait(self, timeout_s: float) -> None:
+        """Wait until a command or a road segment arrives, at most ``timeout_s``."""
         ws = self._ws
         ws.clear_entities()
         ws.add_subscription(self.sub_cmd.handle)
         ws.add_subscription(self.sub_seg.handle)
+        ws.wait(max(0, int(timeout_s * 1e9)))
+
+    def _wait_command(self, timeout_s: float) -> None:
+        """Wait until a command arrives, at most ``timeout_s`` (segments do not wake it)."""
+        ws = self._ws_cmd
+        ws.clear_entities()
+        ws.add_subscription(self.sub_cmd.handle)
         ws.wait(max(0, int(timeout_s * 1e9)))
 
     def _apply(self, cmd: tuple, k: int = -1) -> bool:
@@ -720,7 +733,7 @@ class SimNode:
             remaining = deadline - time.monotonic()
             if remaining <= 0:
                 return None
-            self._wait(remaining)
+            self._wait_command(remaining)
 
     def _run_lockstep(self) -> None:
         """Lockstep with the deterministic faults (see docs/hil.md, "Faults in lockstep").
@@ -774,7 +787,8 @@ class SimNode:
                     f" s simulated (watchdog_timeout_s = {wd:g} s)",
                     k,
                 )
-            self._take_segments()
+            if k % SEGMENT_POLL_STEPS == 0:
+                self._take_segments()
             self._step(k)
             self._publish_status(k)
         self._publish_status(self.n_steps, "finished", force=True)
@@ -786,7 +800,8 @@ class SimNode:
             if k == self.n_steps:
                 break
             self.mode = self.core.command_in_process(self.coef, self.force)
-            self._take_segments()
+            if k % SEGMENT_POLL_STEPS == 0:
+                self._take_segments()
             self._step(k)
             self._publish_status(k)
         self._publish_status(self.n_steps, "finished", force=True)
