@@ -110,8 +110,9 @@ def measure_state_fields(
     :func:`~suspension_sim.kernels.corner_measurements` of ``x`` and
     :func:`vehicle_state_fields` (into ``fields``), then the message's views:
     ``corners_a`` (float64, rows 0-11 of ``fields``), ``contact`` (uint8, row 12),
-    ``corners_b`` (float64, rows 13-14) and ``body_msg[j, 0] = body[body_order[j]]``. Returns False, before measuring, when the
-    road under a wheel is missing (not finite) at a stage time.
+    ``corners_b`` (float64, rows 13-14) and ``body_msg[j, 0] = body[body_order[j]]``.
+    Returns False, before measuring, when the road under a wheel is missing (not finite) at
+    a stage time.
     """
     stage_road_inputs(
         heights, start_index, dx_m, x_front_m, speed_mps, dt, delays, tracks, rz3, rv3
