@@ -196,6 +196,9 @@ def test_raw_fast_path_equals_the_deserialising_path(monkeypatch):
     params = [Parameter("controller", value="pid,signal=velocity")]
     fast = node_mod.ControllerNode(context=ctx, parameter_overrides=params)
     slow = node_mod.ControllerNode(context=ctx, parameter_overrides=params)
+    # the node's warm-up compiled (loaded) the fast path for the types of real states
+    warmed = list(L.compute_command_from_block.signatures)
+    assert len(warmed) >= 1
     try:
         out_fast: list[bytes] = []
         out_slow: list[bytes] = []
@@ -213,6 +216,7 @@ def test_raw_fast_path_equals_the_deserialising_path(monkeypatch):
             monkeypatch.setattr(node_mod, "deserialize_message", deserialize_message)
             slow.on_state(deserialize_message(data, VehicleState))
         assert len(out_fast) == len(out_slow) == 20
+        assert L.compute_command_from_block.signatures == warmed
         for a, b in zip(out_fast, out_slow, strict=True):  # (CDR padding bytes are arbitrary)
             ma = deserialize_message(a, DamperCommand)
             mb = deserialize_message(b, DamperCommand)

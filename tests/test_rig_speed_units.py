@@ -146,3 +146,27 @@ def test_fused_state_encoding_equals_field_by_field(vehicle):
         for core in (fused, plain):
             core.step(road, 1, coef, np.zeros(n))
     assert codecs[0]["heave_m"][0] != 0.0 and codecs[0]["contact"].any()
+
+
+def test_warm_up_compiles_what_the_first_step_calls():
+    """``SimCore.warm_up`` runs the per-step compiled functions with the types of the node's
+    own codec and road buffer: step 0 then adds no signature (it would compile or load one
+    while the controller waits)."""
+    from suspension_sim.road_buffer import RoadBuffer
+    from suspension_sim.sim_core import SimCore, measure_state_fields
+    from suspension_sim.simulate import actuated_rk4_step
+
+    from suspension_interfaces.msg import VehicleState
+
+    core = SimCore.from_spec("semar-t", speed_mps=15.0, dt_s=1e-3)
+    core.warm_up(FixedLayoutCodec(VehicleState))
+    warmed = (list(measure_state_fields.signatures), list(actuated_rk4_step.signatures))
+    road = RoadBuffer(n_tracks=2)
+    x = np.arange(20_000) * 0.005
+    road.add(0, 0.005, 0.01 * np.sin(x), 0.01 * np.cos(x))
+    codec = FixedLayoutCodec(VehicleState)
+    for _ in range(3):
+        core.write_state(codec, road)
+        core.step(road, 1, np.full(4, 900.0), np.zeros(4))
+    assert (measure_state_fields.signatures, actuated_rk4_step.signatures) == warmed
+    assert core.k == 3 and codec["step"][0] == 2

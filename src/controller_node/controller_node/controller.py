@@ -180,6 +180,7 @@ class ControllerNode(Node):
         self._memory_n = self._memory[:0]
         self._prev_time_s: float | None = None
         self._init_wire()
+        self._warm_up()
 
         self._pub = self.create_publisher(DamperCommand, COMMAND_TOPIC, PUBLISH_QOS)
         if self._use_sensors:
@@ -267,6 +268,22 @@ class ControllerNode(Node):
         self._v_count = cc["corner_count"]
         self._v_coef = cc["coefficient_nspm"]
         self._v_force = cc["force_n"]
+
+    def _warm_up(self) -> None:
+        """Run the per-state compiled call once on scratch arrays of the real ones' types
+        (read-only state bytes, unaligned command views), so that numba loads it from its
+        cache now and not when the first state is waiting for its answer (that took a few
+        hundred ms, the whole first lockstep step)."""
+        state = bytes(self._state_size)
+        block = np.frombuffer(
+            state, dtype="<f8", count=self._block_rows * MAX_CORNERS, offset=self._off_block
+        )
+        scratch = FixedLayoutCodec(DamperCommand, DamperCommand(controller=self._spec))
+        laws.compute_command_from_block(
+            self._law_id, self._gains, block, self._rows, 1, 0.0, np.zeros_like(self._meas),
+            np.zeros_like(self._memory), np.zeros_like(self._coef), np.zeros_like(self._force),
+            scratch["coefficient_nspm"], scratch["force_n"],
+        )  # fmt: skip
 
     def _set_corner_count(self, n: int) -> None:
         """Switch to ``n`` corners: new views, cleared law memory and outputs."""

@@ -309,6 +309,21 @@ class SimCore:
         v_speed[0] = self.speed_mps
         v_count[0] = self.n_corners
 
+    def warm_up(self, codec) -> None:
+        """Run :meth:`write_state` and :meth:`step` once on a spare core and a flat road, so
+        that numba loads the per-step functions from its cache before step 0 (the node's
+        first step otherwise waits for it). ``codec`` is a spare codec of the node's
+        ``VehicleState`` layout (the compiled code is specialised on the views' types)."""
+        from suspension_sim.road_buffer import RoadBuffer
+
+        spare = SimCore(self.vehicle, self.speed_mps, self.dt_s)
+        road = RoadBuffer(n_tracks=2)
+        flat = np.zeros(int(math.ceil(self._max_delay_m / 0.01)) + 16)
+        road.add(0, 0.01, flat, flat)
+        nc = self.n_corners
+        spare.write_state(codec, road)
+        spare.step(road, 1, np.zeros(nc), np.zeros(nc))
+
     def command_in_process(self, out_coef: np.ndarray, out_force: np.ndarray) -> int:
         """Run the in-process law on the last measurements; returns the mode."""
         if self.controller is None:
