@@ -270,19 +270,19 @@ class ControllerNode(Node):
         self._v_force = cc["force_n"]
 
     def _warm_up(self) -> None:
-        """Run the per-state compiled call once on scratch arrays of the real ones' types
-        (read-only state bytes, unaligned command views), so that numba loads it from its
-        cache now and not when the first state is waiting for its answer (that took a few
-        hundred ms, the whole first lockstep step)."""
-        state = bytes(self._state_size)
+        """Run the per-state compiled call once, on the command's own views and scratch
+        arrays, so that numba loads it from its cache now and not when the first state is
+        waiting for its answer (that took a few hundred ms, the whole first lockstep step).
+        Every answer rewrites all of the command's coefficients and forces, so the values
+        written here are never published."""
+        state = bytes(self._state_size)  # read-only bytes, as a received state
         block = np.frombuffer(
             state, dtype="<f8", count=self._block_rows * MAX_CORNERS, offset=self._off_block
         )
-        scratch = FixedLayoutCodec(DamperCommand, DamperCommand(controller=self._spec))
         laws.compute_command_from_block(
             self._law_id, self._gains, block, self._rows, 1, 0.0, np.zeros_like(self._meas),
             np.zeros_like(self._memory), np.zeros_like(self._coef), np.zeros_like(self._force),
-            scratch["coefficient_nspm"], scratch["force_n"],
+            self._v_coef, self._v_force,
         )  # fmt: skip
 
     def _set_corner_count(self, n: int) -> None:

@@ -428,19 +428,14 @@ class SimNode:
             elif cmd[0] == want_step:
                 return cmd
 
-    def _wait(self, timeout_s: float) -> None:
-        """Wait until a command or a road segment arrives, at most ``timeout_s``."""
-        ws = self._ws
+    def _wait(self, timeout_s: float, segments: bool = True) -> None:
+        """Wait until a command (or, with ``segments``, a road segment) arrives, at most
+        ``timeout_s``."""
+        ws = self._ws if segments else self._ws_cmd
         ws.clear_entities()
         ws.add_subscription(self.sub_cmd.handle)
-        ws.add_subscription(self.sub_seg.handle)
-        ws.wait(max(0, int(timeout_s * 1e9)))
-
-    def _wait_command(self, timeout_s: float) -> None:
-        """Wait until a command arrives, at most ``timeout_s`` (segments do not wake it)."""
-        ws = self._ws_cmd
-        ws.clear_entities()
-        ws.add_subscription(self.sub_cmd.handle)
+        if segments:
+            ws.add_subscription(self.sub_seg.handle)
         ws.wait(max(0, int(timeout_s * 1e9)))
 
     def _apply(self, cmd: tuple, k: int = -1) -> bool:
@@ -734,7 +729,7 @@ class SimNode:
             remaining = deadline - time.monotonic()
             if remaining <= 0:
                 return None
-            self._wait_command(remaining)
+            self._wait(remaining, segments=False)
 
     def _run_lockstep(self) -> None:
         """Lockstep with the deterministic faults (see docs/hil.md, "Faults in lockstep").
