@@ -24,9 +24,20 @@ def listening_addresses(port: int) -> set[str]:
 
 
 def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
+    return free_ports(1)[0]
+
+
+def free_ports(n: int) -> list[int]:
+    """``n`` distinct loopback ports free now (all held open while choosing, so two calls
+    cannot hand back the same port)."""
+    socks = [socket.socket() for _ in range(n)]
+    try:
+        for s in socks:
+            s.bind(("127.0.0.1", 0))
+        return [s.getsockname()[1] for s in socks]
+    finally:
+        for s in socks:
+            s.close()
 
 
 def test_viewer_server_listens_on_loopback_only_and_stops(tmp_path, monkeypatch):
@@ -35,7 +46,7 @@ def test_viewer_server_listens_on_loopback_only_and_stops(tmp_path, monkeypatch)
     from suspension_sim import rerun_view as rv
 
     monkeypatch.setenv("HOME", str(tmp_path))
-    port, web_port = free_port(), free_port()
+    port, web_port = free_ports(2)
     server = rv.ViewerServer(port, web_port, log_path=str(tmp_path / "viewer.log"))
     with server:
         for p in (port, web_port):
@@ -55,27 +66,86 @@ def test_viewer_server_listens_on_loopback_only_and_stops(tmp_path, monkeypatch)
         assert listening_addresses(p) == set()
 
 
-@pytest.mark.slow
-def test_ridelab_view_serve_pushes_and_stops_on_sigint(tmp_path, monkeypatch):
-    import signal
+def start_view_serve(bag, attempts: int = 3):
+    """Start ``ridelab view BAG --serve`` on fresh ports until it serves; returns
+    ``(proc, port, web_port, serving_line)``.
+
+    Another process may take a port between choosing it here and the viewer binding it;
+    that, and only that, is retried with new ports. Any other exit fails with everything
+    the command printed.
+    """
     import subprocess
     import sys
     import time
+
+    for _ in range(attempts):
+        port, web_port = free_ports(2)
+        cmd = [sys.executable, "-m", "suspension_sim.cli", "view", str(bag), "--serve"]
+        cmd += ["--port", str(port), "--web-port", str(web_port)]
+        proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        out, deadline = [], time.monotonic() + 60
+        while time.monotonic() < deadline:
+            line = proc.stdout.readline()
+            out.append(line)
+            if "serving on 127.0.0.1" in line:
+                return proc, port, web_port, line
+            if not line:  # EOF: it has exited
+                break
+        else:
+            proc.kill()
+        proc.wait(30)
+        text = "".join(out)
+        assert "is taken; choose another" in text, f"exit {proc.returncode}:\n{text}"
+    raise AssertionError(f"ports taken on {attempts} attempts: {text}")
+
+
+def test_python_m_cli_reports_errors_like_the_ridelab_script(tmp_path):
+    """``python -m suspension_sim.cli`` runs the same ``main``: an error is one line and
+    exit 2, not a traceback (the module is not imported a second time as ``__main__``)."""
+    import subprocess
+    import sys
+
+    cmd = [sys.executable, "-m", "suspension_sim.cli", "view", str(tmp_path / "none.mcap")]
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    assert done.returncode == 2, done.stderr
+    assert done.stderr.startswith("ridelab view: error:"), done.stderr
+    assert "Traceback" not in done.stderr
+
+
+def test_port_checks_see_listeners_and_not_self_connects():
+    from suspension_sim import rerun_view as rv
+
+    (port,) = free_ports(1)
+    assert not rv.port_taken("127.0.0.1", port) and not rv._accepts("127.0.0.1", port)
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", port))
+        s.listen()
+        assert rv.port_taken("127.0.0.1", port) and rv._accepts("127.0.0.1", port)
+    with pytest.raises(ValueError, match="web_port: 9876 is not allowed"):
+        rv.ViewerServer(9876, 9876)
+
+
+def test_viewer_that_fails_to_start_says_what_it_printed(tmp_path, monkeypatch):
+    from suspension_sim import rerun_view as rv
+
+    fake = tmp_path / "rerun"
+    fake.write_text("#!/bin/sh\necho 'cannot bind: made-up failure' >&2\nexit 3\n")
+    fake.chmod(0o755)
+    monkeypatch.setattr(rv, "rerun_executable", lambda: str(fake))
+    with pytest.raises(OSError, match="exited with code 3: cannot bind: made-up failure"):
+        rv.ViewerServer(*free_ports(2)).start()
+
+
+@pytest.mark.slow
+def test_ridelab_view_serve_pushes_and_stops_on_sigint(tmp_path, monkeypatch):
+    import signal
 
     from test_rerun_cli_view import small_bag
 
     monkeypatch.setenv("HOME", str(tmp_path))  # the child inherits it
     bag = small_bag(tmp_path / "run")
-    port, web_port = free_port(), free_port()
-    cmd = [sys.executable, "-m", "suspension_sim.cli", "view", str(bag), "--serve"]
-    cmd += ["--port", str(port), "--web-port", str(web_port)]
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    proc, port, web_port, line = start_view_serve(bag)
     try:
-        line = ""
-        deadline = time.monotonic() + 60
-        while "serving on 127.0.0.1" not in line:
-            assert time.monotonic() < deadline and proc.poll() is None, line
-            line = proc.stdout.readline()
         assert f"http://127.0.0.1:{web_port}/?url=" in line
         assert listening_addresses(port) == {"0100007F"}
         proc.send_signal(signal.SIGINT)

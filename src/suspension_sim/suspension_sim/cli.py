@@ -68,4 +68,8 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    # under ``python -m`` this file is ``__main__``; run the package's own module so the
+    # subcommands' ``suspension_sim.cli.CliError`` is the class ``main`` catches
+    from suspension_sim.cli import main as _package_main
+
+    sys.exit(_package_main())

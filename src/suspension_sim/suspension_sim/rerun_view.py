@@ -803,6 +803,38 @@ def rerun_executable() -> str:
     return found
 
 
+def port_taken(host: str, port: int) -> bool:
+    """Whether a socket already listens on TCP ``host:port`` (``bind`` fails with EADDRINUSE).
+
+    Binds with ``SO_REUSEADDR``, as the viewer binary does, so a port that only has
+    connections in TIME_WAIT counts as free. A ``connect`` probe is not used: to a closed
+    port in the ephemeral range it can connect to itself (TCP simultaneous open) and report
+    the port as taken.
+    """
+    import errno
+    import socket
+
+    with socket.socket() as s:
+        s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        try:
+            s.bind((host, port))
+        except OSError as exc:
+            if exc.errno == errno.EADDRINUSE:
+                return True
+            raise
+    return False
+
+
+def _accepts(host: str, port: int) -> bool:
+    """Whether something listening on ``host:port`` accepts a connection (not a self-connect)."""
+    import socket
+
+    with socket.socket() as s:
+        if s.connect_ex((host, port)) != 0:
+            return False
+        return s.getsockname() != s.getpeername()
+
+
 def _group_alive(pgid: int) -> bool:
     """Whether a process group still has a live (non-zombie) member."""
     import os
@@ -848,6 +880,8 @@ class ViewerServer:
         for name, value in (("port", port), ("web_port", web_port)):
             if not 1 <= int(value) <= 65535:
                 raise ValueError(f"{name}: {value!r} is not allowed (must be 1..65535)")
+        if int(port) == int(web_port):
+            raise ValueError(f"web_port: {web_port!r} is not allowed (must differ from port)")
         self.port, self.web_port = int(port), int(web_port)
         self.memory_limit = memory_limit
         self.log_path = log_path
@@ -880,15 +914,15 @@ class ViewerServer:
         ]
 
     def start(self, timeout_s: float = 20.0) -> ViewerServer:
-        import socket
         import subprocess
+        import tempfile
         import time
 
         for port in (self.port, self.web_port):
-            with socket.socket() as s:
-                if s.connect_ex((self.HOST, port)) == 0:
-                    raise OSError(f"port {port} on {self.HOST} is taken; choose another")
-        self._log = open(self.log_path, "wb") if self.log_path else subprocess.DEVNULL
+            if port_taken(self.HOST, port):
+                raise OSError(f"port {port} on {self.HOST} is taken; choose another")
+        # the viewer's output goes to log_path, or to a scratch file quoted if it fails
+        self._log = open(self.log_path, "w+b") if self.log_path else tempfile.TemporaryFile()
         self.proc = subprocess.Popen(
             self.command(),
             stdin=subprocess.DEVNULL,
@@ -901,16 +935,28 @@ class ViewerServer:
         pending = {self.port, self.web_port}
         while pending:
             if self.proc.poll() is not None:
-                raise OSError(f"rerun viewer server exited with code {self.proc.returncode}")
-            if time.monotonic() > deadline:
+                code, tail = self.proc.returncode, self._log_tail()
                 self.stop()
-                raise TimeoutError(f"rerun viewer server: ports {sorted(pending)} not open")
+                raise OSError(f"rerun viewer server exited with code {code}{tail}")
+            if time.monotonic() > deadline:
+                tail = self._log_tail()
+                self.stop()
+                raise TimeoutError(f"rerun viewer server: ports {sorted(pending)} not open{tail}")
             for port in list(pending):
-                with socket.socket() as s:
-                    if s.connect_ex((self.HOST, port)) == 0:
-                        pending.discard(port)
+                if _accepts(self.HOST, port):
+                    pending.discard(port)
             time.sleep(0.1)
         return self
+
+    def _log_tail(self, n_lines: int = 8) -> str:
+        """The last lines the viewer printed, as ``": ..."`` for an error message."""
+        try:
+            self._log.flush()
+            self._log.seek(0)
+            lines = self._log.read().decode(errors="replace").strip().splitlines()
+        except (OSError, ValueError):
+            return ""
+        return (": " + " | ".join(lines[-n_lines:])) if lines else ""
 
     def stop(self, timeout_s: float = 5.0) -> None:
         import os
@@ -936,7 +982,7 @@ class ViewerServer:
             while _group_alive(self.proc.pid) and time.monotonic() < deadline:
                 time.sleep(0.05)
             self.proc = None
-        if self._log not in (None,) and hasattr(self._log, "close"):
+        if self._log is not None:
             self._log.close()
         self._log = None
 
