@@ -37,13 +37,14 @@ def start_recorder(out: Path, env: dict[str, str], *extra: str) -> subprocess.Po
 
 def wait_ready(proc: subprocess.Popen, timeout: float = 60) -> None:
     """Block until the recorder logs that it records (it has its signal handlers then)."""
-    deadline = time.monotonic() + timeout
+    deadline, seen = time.monotonic() + timeout, []
     while time.monotonic() < deadline:
         line = proc.stdout.readline()
-        assert line, "recorder exited during start-up"
+        seen.append(line.decode(errors="replace"))
+        assert line, "recorder exited during start-up:\n" + "".join(seen)
         if b"recording" in line:
             return
-    raise AssertionError("recorder did not start")
+    raise AssertionError("recorder did not start:\n" + "".join(seen))
 
 
 def run_publisher(rate_hz: float, count: int, env: dict[str, str], timeout: float = 60):
@@ -181,10 +182,11 @@ def test_sigkill_then_recover_keeps_all_but_the_last_second(tmp_path: Path) -> N
             text=True,
         )
         # the publisher prints each second the step it reached and the wall time
-        lines = []
+        lines, seen = [], []
         while len(lines) < 3:
             line = pub.stdout.readline()
-            assert line, "publisher ended early"
+            seen.append(line)
+            assert line, "publisher ended early:\n" + "".join(seen)
             if line.startswith("step"):
                 lines.append(line.split())
         rec.send_signal(signal.SIGKILL)
