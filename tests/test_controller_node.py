@@ -236,3 +236,57 @@ def test_raw_fast_path_equals_the_deserialising_path(monkeypatch):
         fast.destroy_node()
         slow.destroy_node()
         rclpy.shutdown(context=ctx)
+
+
+SENSOR_WARM_UP_CHECK = """
+import json
+import numpy as np
+import rclpy
+from rclpy.context import Context
+from rclpy.parameter import Parameter
+from rclpy.serialization import deserialize_message, serialize_message
+from controller_node import controller as node_mod, laws as L
+from controller_node.estimator import estimate_measurements
+from suspension_interfaces.msg import DamperCommand, VehicleSensors
+
+ctx = Context()
+rclpy.init(context=ctx, domain_id=55)
+params = [Parameter("controller", value="skyhook-onoff"), Parameter("use_sensors", value=True)]
+node = node_mod.ControllerNode(context=ctx, parameter_overrides=params)
+funcs = {"estimate_measurements": estimate_measurements, "compute_command": L.compute_command}
+sigs = lambda: {k: [str(s) for s in f.signatures] for k, f in funcs.items()}
+warmed = sigs()
+out = []
+node._pub.publish = out.append
+rng = np.random.default_rng(3)
+for k in range(5):
+    m = VehicleSensors(step=k, sim_time_s=k * 1e-3, corner_count=4, sample_period_s=1e-3)
+    m.body_acc_mps2 = rng.normal(size=4).tolist()
+    m.travel_m = (0.01 * rng.normal(size=4)).tolist()
+    m.wheel_acc_mps2 = rng.normal(size=4).tolist()
+    node._on_sensors_bytes(serialize_message(m))
+cmd = deserialize_message(out[-1], DamperCommand)
+print(json.dumps({"warmed": warmed, "after": sigs(), "answers": len(out),
+                  "last_step": cmd.state_step, "corners": cmd.corner_count}))
+node.destroy_node()
+rclpy.shutdown(context=ctx)
+"""
+
+
+def test_sensor_path_is_warmed_up_before_the_first_sample():
+    """With ``use_sensors`` the estimator and the law on its estimate are loaded at
+    construction: the first /vehicle/sensors sample adds no compiled signature. Run in a
+    fresh interpreter, where nothing else has loaded these functions."""
+    import json
+    import sys
+
+    env = dict(os.environ, ROS_LOCALHOST_ONLY="1")
+    done = subprocess.run(
+        [sys.executable, "-c", SENSOR_WARM_UP_CHECK],
+        capture_output=True, text=True, timeout=180, env=env,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    r = json.loads(done.stdout.strip().splitlines()[-1])
+    assert all(r["warmed"].values()), r
+    assert r["after"] == r["warmed"], json.dumps(r, indent=1)
+    assert (r["answers"], r["last_step"], r["corners"]) == (5, 4, 4)

@@ -284,6 +284,18 @@ class ControllerNode(Node):
             np.zeros_like(self._memory), np.zeros_like(self._coef), np.zeros_like(self._force),
             self._v_coef, self._v_force,
         )  # fmt: skip
+        if self._use_sensors:  # the estimator and the law on its (n, 9) estimate
+            from .estimator import VelocityEstimator
+
+            zero = np.zeros(MAX_CORNERS)
+            zero.flags.writeable = False  # as the views of a received sample's bytes
+            est = VelocityEstimator(MAX_CORNERS, 1e-3, self._f_body_hz, self._f_travel_hz)
+            meas = np.zeros_like(self._meas)
+            meas[:] = est.update(zero, zero, zero)
+            laws.compute_command(
+                self._law_id, self._gains, meas, 1e-3, np.zeros_like(self._memory),
+                np.zeros_like(self._coef), np.zeros_like(self._force),
+            )  # fmt: skip
 
     def _set_corner_count(self, n: int) -> None:
         """Switch to ``n`` corners: new views, cleared law memory and outputs."""
