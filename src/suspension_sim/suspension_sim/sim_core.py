@@ -312,8 +312,9 @@ class SimCore:
     def warm_up(self, codec) -> None:
         """Run :meth:`write_state` and :meth:`step` once on a spare core and a flat road, so
         that numba loads the per-step functions from its cache before step 0 (the node's
-        first step otherwise waits for it). ``codec`` is a spare codec of the node's
-        ``VehicleState`` layout (the compiled code is specialised on the views' types)."""
+        first step otherwise waits for it). ``codec`` is the node's ``VehicleState`` codec
+        (the compiled code is specialised on its views' types): the fields written here are
+        written again by every :meth:`write_state` before a state is published."""
         from suspension_sim.road_buffer import RoadBuffer
 
         spare = SimCore(self.vehicle, self.speed_mps, self.dt_s)

@@ -355,7 +355,7 @@ class SimNode:
             RoadSegment, "/road/segments", lambda m: None, seg_qos
         )
         self.state_codec = FixedLayoutCodec(VehicleState)
-        self.core.warm_up(FixedLayoutCodec(VehicleState))
+        self.core.warm_up(self.state_codec)
         self.clock_codec = FixedLayoutCodec(Clock)
         self.cmd_codec = FixedLayoutCodec(DamperCommand, DamperCommand())
         self._cmd_unpack = _command_unpacker(self.cmd_codec, self.core.n_corners)
