@@ -33,3 +33,17 @@ def stop(proc: subprocess.Popen) -> None:
         except subprocess.TimeoutExpired:
             proc.kill()
             proc.wait()
+
+
+def run_fresh_python(code: str, timeout_s: float = 180.0) -> dict:
+    """Run ``code`` in a new interpreter (nothing loaded yet, as in a node that has just
+    started) and return the JSON object it prints on its last line of stdout."""
+    import json
+    import sys
+
+    env = dict(os.environ, ROS_LOCALHOST_ONLY="1")
+    done = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=timeout_s, env=env
+    )
+    assert done.returncode == 0, done.stderr
+    return json.loads(done.stdout.strip().splitlines()[-1])

@@ -278,15 +278,8 @@ def test_sensor_path_is_warmed_up_before_the_first_sample():
     construction: the first /vehicle/sensors sample adds no compiled signature. Run in a
     fresh interpreter, where nothing else has loaded these functions."""
     import json
-    import sys
 
-    env = dict(os.environ, ROS_LOCALHOST_ONLY="1")
-    done = subprocess.run(
-        [sys.executable, "-c", SENSOR_WARM_UP_CHECK],
-        capture_output=True, text=True, timeout=180, env=env,
-    )  # fmt: skip
-    assert done.returncode == 0, done.stderr
-    r = json.loads(done.stdout.strip().splitlines()[-1])
+    r = node_process.run_fresh_python(SENSOR_WARM_UP_CHECK)
     assert all(r["warmed"].values()), r
     assert r["after"] == r["warmed"], json.dumps(r, indent=1)
     assert (r["answers"], r["last_step"], r["corners"]) == (5, 4, 4)

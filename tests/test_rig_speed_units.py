@@ -148,25 +148,40 @@ def test_fused_state_encoding_equals_field_by_field(vehicle):
     assert codecs[0]["heave_m"][0] != 0.0 and codecs[0]["contact"].any()
 
 
+SIM_WARM_UP_CHECK = """
+import json
+import numpy as np
+from controller_node.wire import FixedLayoutCodec
+from suspension_interfaces.msg import VehicleState
+from suspension_sim.road_buffer import RoadBuffer
+from suspension_sim.sim_core import SimCore, measure_state_fields
+from suspension_sim.simulate import actuated_rk4_step
+
+funcs = (measure_state_fields, actuated_rk4_step)
+sigs = lambda: [[str(s) for s in f.signatures] for f in funcs]
+core = SimCore.from_spec("semar-t", speed_mps=15.0, dt_s=1e-3)
+codec = FixedLayoutCodec(VehicleState)
+core.warm_up(codec)
+warmed = sigs()
+road = RoadBuffer(n_tracks=2)
+x = np.arange(20_000) * 0.005
+road.add(0, 0.005, 0.01 * np.sin(x), 0.01 * np.cos(x))
+for _ in range(3):
+    core.write_state(codec, road)
+    core.step(road, 1, np.full(4, 900.0), np.zeros(4))
+print(json.dumps({"warmed": warmed, "after": sigs(), "k": core.k,
+                  "step": int(codec["step"][0])}))
+"""
+
+
 def test_warm_up_compiles_what_the_first_step_calls():
     """``SimCore.warm_up`` runs the per-step compiled functions with the types of the node's
     own codec and road buffer: step 0 then adds no signature (it would compile or load one
-    while the controller waits)."""
-    from suspension_sim.road_buffer import RoadBuffer
-    from suspension_sim.sim_core import SimCore, measure_state_fields
-    from suspension_sim.simulate import actuated_rk4_step
+    while the controller waits). Run in a fresh interpreter, where nothing else has loaded
+    these functions."""
+    from node_process import run_fresh_python
 
-    from suspension_interfaces.msg import VehicleState
-
-    core = SimCore.from_spec("semar-t", speed_mps=15.0, dt_s=1e-3)
-    core.warm_up(FixedLayoutCodec(VehicleState))
-    warmed = (list(measure_state_fields.signatures), list(actuated_rk4_step.signatures))
-    road = RoadBuffer(n_tracks=2)
-    x = np.arange(20_000) * 0.005
-    road.add(0, 0.005, 0.01 * np.sin(x), 0.01 * np.cos(x))
-    codec = FixedLayoutCodec(VehicleState)
-    for _ in range(3):
-        core.write_state(codec, road)
-        core.step(road, 1, np.full(4, 900.0), np.zeros(4))
-    assert (measure_state_fields.signatures, actuated_rk4_step.signatures) == warmed
-    assert core.k == 3 and codec["step"][0] == 2
+    r = run_fresh_python(SIM_WARM_UP_CHECK)
+    assert all(r["warmed"]), r
+    assert r["after"] == r["warmed"], r
+    assert r["k"] == 3 and r["step"] == 2
