@@ -1,4 +1,4 @@
-"""Damper actuator: first-order lag of the command, range and force limit (issue 6).
+"""Damper actuator: first-order lag of the command, range and force limit.
 
 A semi-active damper does not take a new coefficient at once: its valve follows the
 command with a lag that is, to first order, ``tau dc/dt = c_cmd - c`` (a bandwidth of
