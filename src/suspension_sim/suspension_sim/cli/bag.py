@@ -12,6 +12,8 @@ from __future__ import annotations
 import argparse
 import json
 
+from suspension_sim.cli import options as opt
+
 
 def _info(args: argparse.Namespace) -> int:
     from suspension_sim.bag.info import bag_info, format_info
@@ -53,7 +55,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
     sub.required = True
     info = sub.add_parser("info", help="topics, counts, sequence gaps, duration, configuration")
     info.add_argument("bag", help="bag directory or .mcap file")
-    info.add_argument("--json", action="store_true", help="print JSON instead of text")
+    opt.add_json(info, "print JSON instead of text")
     info.add_argument(
         "--allow-truncated",
         action="store_true",
@@ -66,6 +68,6 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
     info.set_defaults(func=_info)
     rec = sub.add_parser("recover", help="rewrite a truncated bag into a valid one")
     rec.add_argument("bag", help="bag directory or .mcap file")
-    rec.add_argument("--out", default=None, help="new bag (default: NAME_recovered)")
+    opt.add_out(rec, "new bag (default: NAME_recovered)", metavar=None, required=False)
     rec.set_defaults(func=_recover)
     return p

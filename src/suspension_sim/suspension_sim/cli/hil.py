@@ -13,7 +13,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from suspension_sim.cli.run_args import ranged
+from suspension_sim.cli import options as opt
 
 
 def add_parser(sub):
@@ -25,110 +25,44 @@ def add_parser(sub):
         "sweep) on the rig against a controller and the passive baseline; write scorecard.json "
         "and scorecard.txt.",
     )
-    p.add_argument(
-        "--controller",
-        required=True,
-        metavar="SPEC_OR_COMMAND",
-        help="a controller spec (e.g. skyhook-onoff) or an executable command line that "
-        "subscribes /vehicle/state and publishes /damper/command",
+    controller_help = (
+        "a controller spec (e.g. skyhook-onoff) or an executable command line that "
+        "subscribes /vehicle/state and publishes /damper/command"
     )
-    p.add_argument(
-        "--vehicle", default="verros2005", help="vehicle preset or YAML (default verros2005)"
-    )
-    p.add_argument(
-        "--battery", default=None, choices=("default", "quick"), help="battery (default: default)"
-    )
-    p.add_argument(
-        "--quick", action="store_true", help="the quick battery (same as --battery quick)"
-    )
-    p.add_argument(
-        "--scenarios",
-        default=None,
-        metavar="NAMES",
-        help="comma-separated scenario name prefixes (e.g. iso-C,bumps)",
-    )
-    p.add_argument("--list", action="store_true", help="list the battery's scenarios and exit")
-    p.add_argument(
-        "--out",
-        default="hil-results",
-        metavar="DIR",
-        help="output directory (bags, scorecard); default hil-results",
-    )
-    p.add_argument(
-        "--duration",
-        type=float,
-        default=None,
-        metavar="S",
-        help="simulated seconds per ISO/latency scenario (default 10, quick 2)",
-    )
-    p.add_argument(
-        "--dt", type=float, default=1e-3, metavar="S", help="integration step, s (default 0.001)"
-    )
-    p.add_argument(
-        "--max-watchdog-trips",
-        type=int,
-        default=0,
-        metavar="N",
-        help="watchdog trips allowed per scenario (default 0)",
-    )
-    p.add_argument(
-        "--command-timeout",
-        type=float,
-        default=0.5,
-        metavar="S",
-        help="lockstep wall time to wait for a command (default 0.5 s)",
-    )
-    p.add_argument(
-        "--watchdog-timeout",
-        type=float,
-        default=0.0,
-        metavar="S",
-        help="simulated time without a valid command before the fail-safe "
+    opt.add_controller(p, controller_help, metavar="SPEC_OR_COMMAND", required=True)
+    vehicle_help = "vehicle preset or YAML (default verros2005)"
+    opt.add_vehicle(p, vehicle_help, default="verros2005", metavar=None)
+    battery_help = "battery (default: default)"
+    opt.option(p, "--battery", None, None, None, battery_help, choices=("default", "quick"))
+    opt.switch(p, "--quick", "the quick battery (same as --battery quick)")
+    scenarios_help = "comma-separated scenario name prefixes (e.g. iso-C,bumps)"
+    opt.option(p, "--scenarios", None, None, "NAMES", scenarios_help)
+    opt.switch(p, "--list", "list the battery's scenarios and exit")
+    out_help = "output directory (bags, scorecard); default hil-results"
+    opt.add_out(p, out_help, required=False, default="hil-results")
+    duration_help = "simulated seconds per ISO/latency scenario (default 10, quick 2)"
+    opt.add_duration(p, float, help=duration_help)
+    opt.add_dt(p, float)
+    trips_help = "watchdog trips allowed per scenario (default 0)"
+    opt.option(p, "--max-watchdog-trips", int, 0, "N", trips_help)
+    timeout_help = "lockstep wall time to wait for a command (default 0.5 s)"
+    opt.add_command_timeout(p, float, 0.5, timeout_help)
+    opt.add_gate_arguments(
+        p,
+        modes="passive,coefficient",
+        watchdog_timeout="simulated time without a valid command before the fail-safe "
         "(0: off, only timeouts trip)",
+        failsafe_coef="fail-safe coefficient, N s/m (default: the passive damper)",
+        accepted_modes="modes the damper accepts (default passive,coefficient: a "
+        "semi-active damper)",
+        sensors="publish /vehicle/sensors (sensor model spec or 'default')",
+        use_sensors="our laws answer the sensors through the velocity estimator",
     )
-    p.add_argument(
-        "--failsafe-coef",
-        type=float,
-        default=-1.0,
-        metavar="NSPM",
-        help="fail-safe coefficient, N s/m (default: the passive damper)",
-    )
-    p.add_argument(
-        "--accepted-modes",
-        default="passive,coefficient",
-        metavar="LIST",
-        help="modes the damper accepts (default passive,coefficient: a semi-active damper)",
-    )
-    p.add_argument(
-        "--sensors",
-        default=None,
-        metavar="SPEC",
-        help="publish /vehicle/sensors (sensor model spec or 'default')",
-    )
-    p.add_argument(
-        "--use-sensors",
-        action="store_true",
-        help="our laws answer the sensors through the velocity estimator",
-    )
-    p.add_argument(
-        "--jobs",
-        type=int,
-        default=1,
-        metavar="N",
-        help="rig runs in parallel (distinct domain ids)",
-    )
-    p.add_argument(
-        "--domain-base",
-        type=ranged("domain_id", "--domain-base"),
-        default=None,
-        metavar="N",
-        help="first ROS_DOMAIN_ID (runs use N .. N+jobs-1; default: free ones)",
-    )
-    p.add_argument(
-        "--resume",
-        action="store_true",
-        help="score the scenarios already run in --out instead of running them again",
-    )
+    opt.option(p, "--jobs", int, 1, "N", "rig runs in parallel (distinct domain ids)")
+    base_help = "first ROS_DOMAIN_ID (runs use N .. N+jobs-1; default: free ones)"
+    opt.option(p, "--domain-base", "domain_id", None, "N", base_help)
+    resume_help = "score the scenarios already run in --out instead of running them again"
+    opt.switch(p, "--resume", resume_help)
     p.set_defaults(func=run)
     return p
 

@@ -14,6 +14,8 @@ from __future__ import annotations
 import argparse
 import math
 
+from suspension_sim.cli import options as opt
+
 
 def _band(text: str) -> tuple[float, float]:
     try:
@@ -53,68 +55,112 @@ def add_parser(sub):
         ),
     )
     p.add_argument("vehicle", metavar="VEHICLE", help="preset name or vehicle YAML (:variant)")
-    p.add_argument(
-        "--linearise",
-        action="store_true",
-        help="replace nonlinear springs/dampers by tangent rate / mean coefficient",
-    )
-    p.add_argument("--road", default="C", metavar="CLASS", help="ISO 8608 class A-H (default C)")
-    p.add_argument(
-        "--gd-n0", type=float, default=None, metavar="M3", help="Gd(n0) in m^3 (overrides --road)"
-    )
-    p.add_argument("--waviness", type=float, default=2.0, metavar="W", help="w (default 2)")
-    p.add_argument("--speed", type=float, default=20.0, metavar="MPS", help="m/s (default 20)")
-    p.add_argument(
-        "--band",
-        type=_band,
-        default=(0.2, 90.0),
-        metavar="LMIN,LMAX",
-        help="wavelength band, m (default 0.2,90: the road generator's)",
-    )
-    p.add_argument(
-        "--method",
-        choices=("frequency", "lyapunov"),
-        default="frequency",
-        help="frequency-domain integration over the band, or Lyapunov (w = 2, unbounded band)",
-    )
-    p.add_argument(
-        "--coherence",
-        choices=("in-phase", "isotropic", "independent"),
-        default="in-phase",
-        help="left/right tracks of a full car (default in-phase)",
-    )
-    p.add_argument(
-        "--weights",
-        type=_weights,
-        default=(1 / 3, 1 / 3, 1 / 3),
-        metavar="A1,A2,A3",
-        help="weights of J (default 1/3 each)",
-    )
-    p.add_argument("--frf", default=None, metavar="CSV", help="write |H| and phase to CSV")
-    p.add_argument("--fmin", type=float, default=0.1, help="FRF lowest frequency, Hz")
-    p.add_argument("--fmax", type=float, default=50.0, help="FRF highest frequency, Hz")
-    p.add_argument("--n", type=int, default=400, help="FRF number of frequencies (log-spaced)")
-    p.add_argument("--json", action="store_true", help="print one JSON object")
+    linearise_help = "replace nonlinear springs/dampers by tangent rate / mean coefficient"
+    opt.switch(p, "--linearise", linearise_help)
+    opt.option(p, "--road", None, "C", "CLASS", "ISO 8608 class A-H (default C)")
+    opt.option(p, "--gd-n0", float, None, "M3", "Gd(n0) in m^3 (overrides --road)")
+    opt.option(p, "--waviness", float, 2.0, "W", "w (default 2)")
+    opt.add_speed(p, float, 20.0, "m/s (default 20)")
+    band_help = "wavelength band, m (default 0.2,90: the road generator's)"
+    opt.option(p, "--band", _band, (0.2, 90.0), "LMIN,LMAX", band_help)
+    method_help = "frequency-domain integration over the band, or Lyapunov (w = 2, unbounded band)"
+    methods = ("frequency", "lyapunov")
+    opt.option(p, "--method", None, "frequency", None, method_help, choices=methods)
+    coherence_help = "left/right tracks of a full car (default in-phase)"
+    coherences = ("in-phase", "isotropic", "independent")
+    opt.option(p, "--coherence", None, "in-phase", None, coherence_help, choices=coherences)
+    weights_help = "weights of J (default 1/3 each)"
+    opt.option(p, "--weights", _weights, (1 / 3, 1 / 3, 1 / 3), "A1,A2,A3", weights_help)
+    opt.option(p, "--frf", None, None, "CSV", "write |H| and phase to CSV")
+    opt.option(p, "--fmin", float, 0.1, None, "FRF lowest frequency, Hz")
+    opt.option(p, "--fmax", float, 50.0, None, "FRF highest frequency, Hz")
+    opt.option(p, "--n", int, 400, None, "FRF number of frequencies (log-spaced)")
+    opt.add_json(p)
     p.set_defaults(func=run)
     return p
 
 
-def analyse(args) -> dict:
-    """The result of ``ridelab linear`` as a JSON-ready dict."""
+def _road(args) -> tuple[float, str]:
+    """Gd(n0) in m^3 of the road options and how to name the road."""
+    if args.gd_n0 is not None:
+        gd = float(args.gd_n0)
+        return gd, f"Gd(n0) = {gd:g} m^3"
+    from road_publisher.iso8608 import road_class
+
+    gd = road_class(args.road).gd_n0_mean_m3
+    return gd, f"ISO 8608 class {args.road.upper()} (Gd(n0) = {gd:g} m^3)"
+
+
+def _coherence(car, args):
+    """The left/right coherence of ``--coherence`` (None: in phase, or not a full car)."""
+    if car.model != "full" or args.coherence == "in-phase":
+        return None
+    if args.coherence == "independent":
+        return 0.0
+    from road_publisher.tracks import isotropic_coherence
+
+    width = 0.5 * (car.body.track_front_m + car.body.track_rear_m)
+    return lambda n: isotropic_coherence(n, width, args.waviness)
+
+
+def _rms(ss, gd: float, args, coherence):
+    """The exact stationary RMS of every output of ``ss`` by ``--method``."""
+    from suspension_sim import linear
+
+    if args.method == "frequency":
+        return linear.stationary_rms(
+            ss, gd, args.waviness, args.speed, band_m=args.band, coherence=coherence
+        )
+    if args.waviness != 2.0:
+        raise ValueError(f"--waviness: {args.waviness!r} is not allowed with --method lyapunov")
+    if coherence is not None and callable(coherence):
+        raise ValueError("--coherence isotropic is not allowed with --method lyapunov")
+    lyapunov_coherence = 1.0 if coherence is None else coherence
+    return linear.stationary_rms_lyapunov(
+        ss, gd, args.speed, coherence=lyapunov_coherence, f_max_hz=args.speed / args.band[0]
+    )
+
+
+def _performance_index(vehicle, gd: float, args) -> dict:
+    """Verros et al. (2005) J of a quarter car as a JSON-ready dict."""
+    from suspension_sim import linear
+
+    road = (gd, args.waviness, args.speed)
+    opts = {"band_m": args.band, "weights": args.weights, "method": args.method}
+    J = linear.stationary_performance_index(vehicle, *road, **opts)
+    parts = {"J1": float(J.J1), "J2": float(J.J2), "J3": float(J.J3), "J": float(J.J)}
+    return {**parts, "weights": list(J.weights)}
+
+
+def _write_frf(ss, names: list[str], args) -> None:
+    """``--frf``: |H| and phase of every output on a one-track road, as CSV."""
     import numpy as np
 
+    from suspension_sim import linear
+
+    if not (0 < args.fmin < args.fmax and args.n >= 2):
+        raise ValueError(
+            f"--fmin/--fmax/--n: {args.fmin!r}, {args.fmax!r}, {args.n!r} are not allowed "
+            "(need 0 < fmin < fmax and n >= 2)"
+        )
+    f = np.geomspace(args.fmin, args.fmax, args.n)
+    H = linear.track_frequency_response(ss, f, args.speed).sum(axis=-1)  # one-track road
+    cols = {"f_hz": f}
+    for j, n in enumerate(names):
+        cols[f"abs_{n}"] = np.abs(H[:, j])
+        cols[f"phase_{n}_rad"] = np.angle(H[:, j])
+    header = ",".join(cols)
+    np.savetxt(args.frf, np.column_stack(list(cols.values())), delimiter=",", header=header,
+               comments="", fmt="%.10g")  # fmt: skip
+
+
+def analyse(args) -> dict:
+    """The result of ``ridelab linear`` as a JSON-ready dict."""
     from suspension_sim import linear
     from suspension_sim.model.vehicle_file import load_vehicle
 
     car = load_vehicle(args.vehicle)
-    if args.gd_n0 is not None:
-        gd = float(args.gd_n0)
-        road = f"Gd(n0) = {gd:g} m^3"
-    else:
-        from road_publisher.iso8608 import road_class
-
-        gd = road_class(args.road).gd_n0_mean_m3
-        road = f"ISO 8608 class {args.road.upper()} (Gd(n0) = {gd:g} m^3)"
+    gd, road = _road(args)
     model = linear.linear_model(car, linearise=args.linearise)
     ss = linear.state_space(model)
     names = [
@@ -124,31 +170,7 @@ def analyse(args) -> dict:
         and not n.startswith("travel_rate")
     ]
     ss = ss.select_outputs(names)
-    coherence = None
-    if car.model == "full" and args.coherence != "in-phase":
-        if args.coherence == "independent":
-            coherence = 0.0
-        else:
-            from road_publisher.tracks import isotropic_coherence
-
-            width = 0.5 * (car.body.track_front_m + car.body.track_rear_m)
-            coherence = lambda n: isotropic_coherence(n, width, args.waviness)  # noqa: E731
-    if args.method == "frequency":
-        rms = linear.stationary_rms(
-            ss, gd, args.waviness, args.speed, band_m=args.band, coherence=coherence
-        )
-    else:
-        if args.waviness != 2.0:
-            raise ValueError(f"--waviness: {args.waviness!r} is not allowed with --method lyapunov")
-        if coherence is not None and callable(coherence):
-            raise ValueError("--coherence isotropic is not allowed with --method lyapunov")
-        rms = linear.stationary_rms_lyapunov(
-            ss,
-            gd,
-            args.speed,
-            coherence=1.0 if coherence is None else coherence,
-            f_max_hz=args.speed / args.band[0],
-        )
+    rms = _rms(ss, gd, args, _coherence(car, args))
     out = {
         "vehicle": car.name,
         "model": car.model,
@@ -168,37 +190,9 @@ def analyse(args) -> dict:
         "rms": {n: float(v) for n, v in zip(names, rms, strict=True)},
     }
     if car.model == "quarter":
-        J = linear.stationary_performance_index(
-            model if args.linearise else car,
-            gd,
-            args.waviness,
-            args.speed,
-            band_m=args.band,
-            weights=args.weights,
-            method=args.method,
-        )
-        out["J"] = {
-            "J1": float(J.J1),
-            "J2": float(J.J2),
-            "J3": float(J.J3),
-            "J": float(J.J),
-            "weights": list(J.weights),
-        }
+        out["J"] = _performance_index(model if args.linearise else car, gd, args)
     if args.frf:
-        if not (0 < args.fmin < args.fmax and args.n >= 2):
-            raise ValueError(
-                f"--fmin/--fmax/--n: {args.fmin!r}, {args.fmax!r}, {args.n!r} are not allowed "
-                "(need 0 < fmin < fmax and n >= 2)"
-            )
-        f = np.geomspace(args.fmin, args.fmax, args.n)
-        H = linear.track_frequency_response(ss, f, args.speed).sum(axis=-1)  # one-track road
-        cols = {"f_hz": f}
-        for j, n in enumerate(names):
-            cols[f"abs_{n}"] = np.abs(H[:, j])
-            cols[f"phase_{n}_rad"] = np.angle(H[:, j])
-        header = ",".join(cols)
-        np.savetxt(args.frf, np.column_stack(list(cols.values())), delimiter=",", header=header,
-                   comments="", fmt="%.10g")  # fmt: skip
+        _write_frf(ss, names, args)
         out["frf_csv"] = str(args.frf)
     return out
 

@@ -4,6 +4,8 @@ roads and compare with its predicted objectives)."""
 
 from __future__ import annotations
 
+from suspension_sim.cli import options as opt
+
 
 def add_parser(sub) -> None:
     p = sub.add_parser(
@@ -13,34 +15,24 @@ def add_parser(sub) -> None:
         "Writes the Pareto set (CSV, JSON), the chosen designs as vehicle files, front.png "
         "and a Rerun recording of the front (front.rrd).",
     )
-    p.add_argument("--problem", required=True, metavar="FILE.yaml", help="problem file")
-    p.add_argument("--out", required=True, metavar="DIR", help="output folder")
-    p.add_argument(
-        "--set",
-        dest="overrides",
-        action="append",
-        default=[],
-        metavar="KEY=VALUE",
-        help="override a problem-file entry (YAML value), e.g. algorithm.n_gen=20, "
-        "excitation.roads.classes=[A], variables.0.max=4000; repeatable",
+    set_help = (
+        "override a problem-file entry (YAML value), e.g. algorithm.n_gen=20, "
+        "excitation.roads.classes=[A], variables.0.max=4000; repeatable"
     )
-    p.add_argument("--pop-size", type=int, help="shorthand for --set algorithm.pop_size=N")
-    p.add_argument("--n-gen", type=int, help="shorthand for --set algorithm.n_gen=N")
-    p.add_argument("--seed", type=int, help="shorthand for --set algorithm.seed=N")
-    p.add_argument(
-        "--scheduler",
-        metavar="ADDRESS",
-        help="evaluate on this Dask cluster (dask.distributed.Client(ADDRESS))",
+    opt.add_problem_arguments(p, "output folder", set_help)
+    opt.option(p, "--pop-size", int, help="shorthand for --set algorithm.pop_size=N")
+    opt.option(p, "--n-gen", int, help="shorthand for --set algorithm.n_gen=N")
+    opt.add_seed(p, int, "shorthand for --set algorithm.seed=N", None)
+    scheduler_help = "evaluate on this Dask cluster (dask.distributed.Client(ADDRESS))"
+    opt.option(p, "--scheduler", None, None, "ADDRESS", scheduler_help)
+    backend_help = (
+        "local evaluation without --scheduler: this process (numba threads), a "
+        "process pool or a local Dask cluster (default serial)"
     )
-    p.add_argument(
-        "--backend",
-        choices=("serial", "processes", "dask"),
-        default="serial",
-        help="local evaluation without --scheduler: this process (numba threads), a "
-        "process pool or a local Dask cluster (default serial)",
-    )
-    p.add_argument("--workers", type=int, default=2, help="local pool/cluster size (default 2)")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    backends = ("serial", "processes", "dask")
+    opt.option(p, "--backend", None, "serial", None, backend_help, choices=backends)
+    opt.option(p, "--workers", int, 2, None, "local pool/cluster size (default 2)")
+    opt.add_quiet(p, "no progress bar")
     p.set_defaults(func=run)
     add_verify_parser(sub)
 
@@ -58,39 +50,28 @@ def add_verify_parser(sub) -> None:
         "objective and constraint metric is within K standard errors, 1 otherwise.",
     )
     p.add_argument("design", metavar="DESIGN.yaml", help="vehicle file of the design")
-    p.add_argument("--problem", required=True, metavar="FILE.yaml", help="problem file")
-    p.add_argument("--out", required=True, metavar="DIR", help="folder for roads, bags, report")
-    p.add_argument(
-        "--set",
-        dest="overrides",
-        action="append",
-        default=[],
-        metavar="KEY=VALUE",
-        help="override a problem-file entry, as for ridelab optimize (e.g. "
-        "excitation.roads.samples=3); the prediction uses the same overrides",
+    set_help = (
+        "override a problem-file entry, as for ridelab optimize (e.g. "
+        "excitation.roads.samples=3); the prediction uses the same overrides"
     )
-    p.add_argument(
-        "--controller",
-        metavar="SPEC",
-        help="controller with the design's gains (default: the design file's controller line)",
+    opt.add_problem_arguments(p, "folder for roads, bags, report", set_help)
+    controller_help = (
+        "controller with the design's gains (default: the design file's controller line)"
     )
-    p.add_argument(
-        "--k",
-        type=float,
-        default=3.0,
-        metavar="K",
-        help="pass when |rig - predicted| <= K Monte Carlo standard errors (default 3)",
-    )
-    p.add_argument("--domain-id", type=int, metavar="N", help="ROS_DOMAIN_ID (default: a free one)")
-    p.add_argument(
-        "--startup-timeout",
-        type=float,
-        default=30.0,
-        metavar="S",
-        help="wall time allowed for the nodes of each run to connect (default 30 s)",
-    )
-    p.add_argument("--quiet", action="store_true", help="print only the comparison")
+    opt.add_controller(p, controller_help)
+    k_help = "pass when |rig - predicted| <= K Monte Carlo standard errors (default 3)"
+    opt.option(p, "--k", float, 3.0, "K", k_help)
+    opt.add_domain_id(p, kind=int)
+    startup_help = "wall time allowed for the nodes of each run to connect (default 30 s)"
+    opt.add_startup_timeout(p, float, startup_help)
+    opt.add_quiet(p, "print only the comparison")
     p.set_defaults(func=run_verify)
+
+
+def _verify_options(args) -> dict:
+    """The keywords of :func:`verify_design` that come straight from options."""
+    opts = {name: getattr(args, name) for name in ("controller", "k", "domain_id")}
+    return {**opts, "startup_timeout_s": args.startup_timeout}
 
 
 def run_verify(args) -> int:
@@ -102,16 +83,7 @@ def run_verify(args) -> int:
     problem = load_problem(args.problem, list(args.overrides))
     say = None if args.quiet else (lambda line: print(f"ridelab verify: {line}", file=sys.stderr))
     try:
-        rep = verify_design(
-            problem,
-            args.design,
-            args.out,
-            controller=args.controller,
-            k=args.k,
-            domain_id=args.domain_id,
-            startup_timeout_s=args.startup_timeout,
-            progress=say,
-        )
+        rep = verify_design(problem, args.design, args.out, **_verify_options(args), progress=say)
     except RuntimeError as exc:
         print(f"ridelab verify: error: {exc}", file=sys.stderr)
         return 1

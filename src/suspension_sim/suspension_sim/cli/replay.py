@@ -19,6 +19,8 @@ import signal
 import sys
 import time
 
+from suspension_sim.cli import options as opt
+
 LATCHED = ("/road/info", "/road/segments")
 
 
@@ -29,40 +31,19 @@ def add_parser(sub):
         description=__doc__.split("\n\n")[1],
     )
     p.add_argument("bag", metavar="BAG", help="bag directory or .mcap file")
-    p.add_argument(
-        "--rate",
-        type=float,
-        default=1.0,
-        metavar="R",
-        help="playback rate relative to the recording (default 1; 0: as fast as possible)",
-    )
-    p.add_argument(
-        "--road-only",
-        action="store_true",
-        help="publish only /road/info and /road/segments (latched) and keep them up",
-    )
+    rate_help = "playback rate relative to the recording (default 1; 0: as fast as possible)"
+    opt.option(p, "--rate", float, 1.0, "R", rate_help)
+    road_help = "publish only /road/info and /road/segments (latched) and keep them up"
+    opt.switch(p, "--road-only", road_help)
     p.add_argument("--topics", nargs="+", metavar="TOPIC", help="replay only these topics")
-    p.add_argument(
-        "--domain-id",
-        type=int,
-        metavar="N",
-        help="ROS_DOMAIN_ID to publish on (default: the environment's)",
+    opt.add_domain_id(p, "ROS_DOMAIN_ID to publish on (default: the environment's)", int)
+    delay_help = (
+        "wall time between creating the publishers and the first message, so that "
+        "subscribers are discovered (default 1 s)"
     )
-    p.add_argument(
-        "--delay",
-        type=float,
-        default=1.0,
-        metavar="S",
-        help="wall time between creating the publishers and the first message, so that "
-        "subscribers are discovered (default 1 s)",
-    )
-    p.add_argument(
-        "--duration",
-        type=float,
-        default=0.0,
-        metavar="S",
-        help="with --road-only: stop after S s wall time (default: until interrupted)",
-    )
+    opt.option(p, "--delay", float, 1.0, "S", delay_help)
+    duration_help = "with --road-only: stop after S s wall time (default: until interrupted)"
+    opt.add_duration(p, float, 0.0, duration_help)
     p.set_defaults(func=run)
     return p
 
@@ -72,6 +53,67 @@ def _msg_class(type_name: str):
     if not name:
         pkg, _, name = type_name.partition("/")
     return getattr(importlib.import_module(f"{pkg}.msg"), name)
+
+
+def _publishers(node, bag) -> dict:
+    """A publisher per recorded topic, of its recorded type; latched topics transient local."""
+    from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+    pubs = {}
+    for name, data in bag.topics.items():
+        latched = name in LATCHED
+        qos = QoSProfile(
+            history=HistoryPolicy.KEEP_LAST,
+            depth=max(10, data.count) if latched else 1000,
+            reliability=ReliabilityPolicy.RELIABLE,
+            durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
+        )
+        pubs[name] = node.create_publisher(_msg_class(data.type_name), name, qos)
+    return pubs
+
+
+def _latch_road(args, node, bag, pubs, stop) -> int:
+    """``--road-only``: publish the recorded road once (latched), then keep it up."""
+    import rclpy
+
+    for name in LATCHED:
+        if name in bag.topics:
+            for raw in bag.topics[name].raw:
+                pubs[name].publish(bytes(raw))
+    n = bag.topics["/road/segments"].count
+    print(f"ridelab replay: road of {args.bag} latched ({n} segments)", file=sys.stderr)
+    end = time.monotonic() + args.duration if args.duration > 0 else float("inf")
+    while not stop["now"] and time.monotonic() < end:
+        rclpy.spin_once(node, timeout_sec=0.1)
+    return 0
+
+
+def _replay_all(args, bag, pubs, stop) -> int:
+    """Every recorded message in log-time order at the recorded pace scaled by ``--rate``."""
+    from rclpy.duration import Duration
+
+    events = sorted(
+        (int(t), name, raw)
+        for name, data in bag.topics.items()
+        for t, raw in zip(data.log_time_ns, data.raw, strict=True)
+    )
+    if not events:
+        raise ValueError(f"bag {args.bag!r}: nothing to replay")
+    t_first = events[0][0]
+    start = time.perf_counter()
+    for t, name, raw in events:
+        if stop["now"]:
+            break
+        if args.rate > 0:
+            delay = start + (t - t_first) * 1e-9 / args.rate - time.perf_counter()
+            if delay > 0:
+                time.sleep(delay)
+        pubs[name].publish(bytes(raw))
+    # reliable delivery of the last messages before the publishers go away
+    for pub in pubs.values():
+        pub.wait_for_all_acked(Duration(seconds=5.0))
+    print(f"ridelab replay: {len(events)} messages of {args.bag}", file=sys.stderr)
+    return 0
 
 
 def run(args: argparse.Namespace) -> int:
@@ -87,21 +129,10 @@ def run(args: argparse.Namespace) -> int:
         os.environ["ROS_DOMAIN_ID"] = str(args.domain_id)
 
     import rclpy
-    from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
     rclpy.init(args=None)
     node = rclpy.create_node("ridelab_replay")
-    pubs = {}
-    for name, data in bag.topics.items():
-        latched = name in LATCHED
-        qos = QoSProfile(
-            history=HistoryPolicy.KEEP_LAST,
-            depth=max(10, data.count) if latched else 1000,
-            reliability=ReliabilityPolicy.RELIABLE,
-            durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
-        )
-        pubs[name] = node.create_publisher(_msg_class(data.type_name), name, qos)
-
+    pubs = _publishers(node, bag)
     stop = {"now": False}
 
     def _stop(*_):
@@ -114,40 +145,8 @@ def run(args: argparse.Namespace) -> int:
         while time.monotonic() < start_at and not stop["now"]:
             rclpy.spin_once(node, timeout_sec=0.02)
         if args.road_only:
-            for name in LATCHED:
-                if name in bag.topics:
-                    for raw in bag.topics[name].raw:
-                        pubs[name].publish(bytes(raw))
-            n = bag.topics["/road/segments"].count
-            print(f"ridelab replay: road of {args.bag} latched ({n} segments)", file=sys.stderr)
-            end = time.monotonic() + args.duration if args.duration > 0 else float("inf")
-            while not stop["now"] and time.monotonic() < end:
-                rclpy.spin_once(node, timeout_sec=0.1)
-            return 0
-        events = sorted(
-            (int(t), name, raw)
-            for name, data in bag.topics.items()
-            for t, raw in zip(data.log_time_ns, data.raw, strict=True)
-        )
-        if not events:
-            raise ValueError(f"bag {args.bag!r}: nothing to replay")
-        t_first = events[0][0]
-        start = time.perf_counter()
-        for t, name, raw in events:
-            if stop["now"]:
-                break
-            if args.rate > 0:
-                delay = start + (t - t_first) * 1e-9 / args.rate - time.perf_counter()
-                if delay > 0:
-                    time.sleep(delay)
-            pubs[name].publish(bytes(raw))
-        # reliable delivery of the last messages before the publishers go away
-        from rclpy.duration import Duration
-
-        for pub in pubs.values():
-            pub.wait_for_all_acked(Duration(seconds=5.0))
-        print(f"ridelab replay: {len(events)} messages of {args.bag}", file=sys.stderr)
-        return 0
+            return _latch_road(args, node, bag, pubs, stop)
+        return _replay_all(args, bag, pubs, stop)
     finally:
         node.destroy_node()
         rclpy.try_shutdown()

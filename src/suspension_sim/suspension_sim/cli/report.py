@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import argparse
 
+from suspension_sim.cli import options as opt
+
 
 def add_parser(sub):
     p = sub.add_parser(
@@ -23,27 +25,16 @@ def add_parser(sub):
         ),
     )
     p.add_argument("input", metavar="BAG_OR_CSV", help="bag directory, .mcap file or CSV")
-    p.add_argument("--out", required=True, metavar="DIR", help="folder to write the report into")
-    p.add_argument(
-        "--exposure-hours",
-        type=float,
-        default=8.0,
-        metavar="H",
-        help="daily exposure for A(8), the health zone and the 1985 boundaries (default 8)",
+    opt.add_out(p, "folder to write the report into")
+    exposure_help = "daily exposure for A(8), the health zone and the 1985 boundaries (default 8)"
+    opt.add_exposure_hours(p, exposure_help)
+    format_help = "summary format: report.html (default) or report.md"
+    opt.option(p, "--format", None, "html", None, format_help, choices=("html", "md"))
+    vehicle_help = (
+        "vehicle preset or YAML for a CSV (travel limit, quarter-car masses for J); "
+        "bags carry their own"
     )
-    p.add_argument(
-        "--format",
-        choices=("html", "md"),
-        default="html",
-        help="summary format: report.html (default) or report.md",
-    )
-    p.add_argument(
-        "--vehicle",
-        default=None,
-        metavar="SPEC",
-        help="vehicle preset or YAML for a CSV (travel limit, quarter-car masses for J); "
-        "bags carry their own",
-    )
+    opt.add_vehicle(p, vehicle_help)
     p.set_defaults(func=run)
     return p
 

@@ -19,7 +19,8 @@ import time
 from pathlib import Path
 from typing import Any
 
-from suspension_sim.cli.run_args import add_fault_arguments, add_run_arguments, ranged
+from suspension_sim.cli import options as opt
+from suspension_sim.cli.run_args import add_run_arguments
 
 MODES = ("lockstep", "realtime", "free")
 #: Exit code when the run completed but the controller under test died during it.
@@ -51,113 +52,45 @@ def add_parser(sub):
 def _add_rig_arguments(g) -> None:
     """Mode, processes, discovery and timeouts of the rig."""
     g.add_argument("--mode", choices=MODES, default="lockstep", help="rig mode (default lockstep)")
-    g.add_argument(
-        "--params",
-        metavar="FILE",
-        help="ROS 2 parameter YAML (node_name: ros__parameters: ...) merged over the generated one",
+    params_help = (
+        "ROS 2 parameter YAML (node_name: ros__parameters: ...) merged over the generated one"
     )
-    g.add_argument(
-        "--controller-command",
-        metavar="CMD",
-        help="run this executable as the controller instead of controller_node/controller "
-        "(any program that subscribes /vehicle/state and publishes /damper/command)",
+    opt.option(g, "--params", None, None, "FILE", params_help)
+    command_help = (
+        "run this executable as the controller instead of controller_node/controller "
+        "(any program that subscribes /vehicle/state and publishes /damper/command)"
     )
-    g.add_argument(
-        "--domain-id",
-        type=ranged("domain_id", "--domain-id"),
-        metavar="N",
-        help="ROS_DOMAIN_ID (default: a free one)",
+    opt.option(g, "--controller-command", None, None, "CMD", command_help)
+    opt.add_domain_id(g)
+    opt.switch(g, "--no-localhost-only", "discover across the network instead of localhost only")
+    opt.add_command_timeout(g)
+    opt.add_startup_timeout(g)
+    opt.add_quiet(g, "print only the summary")
+    rt_help = (
+        "realtime mode: run the sim node's loop at SCHED_FIFO priority N (1-99; needs "
+        "CAP_SYS_NICE; default 0, normal scheduling)"
     )
-    g.add_argument(
-        "--no-localhost-only",
-        action="store_true",
-        help="discover across the network instead of localhost only",
+    opt.option(g, "--rt-priority", int, 0, "N", rt_help)
+    pin_help = (
+        "do not pin the nodes to CPUs (default with 2+ CPUs: sim node and controller "
+        "share the last CPU, the recorder, road node and viewer run on the others)"
     )
-    g.add_argument(
-        "--command-timeout",
-        type=ranged("command_timeout_s", "--command-timeout"),
-        default=1.0,
-        metavar="S",
-        help="lockstep: wall time to wait for a command before the fail-safe applies (default 1 s)",
-    )
-    g.add_argument(
-        "--startup-timeout",
-        type=ranged("startup_timeout_s", "--startup-timeout"),
-        default=30.0,
-        metavar="S",
-        help="wall time allowed for the nodes to connect (default 30 s)",
-    )
-    g.add_argument("--quiet", action="store_true", help="print only the summary")
-    g.add_argument(
-        "--rt-priority",
-        type=int,
-        default=0,
-        metavar="N",
-        help="realtime mode: run the sim node's loop at SCHED_FIFO priority N (1-99; needs "
-        "CAP_SYS_NICE; default 0, normal scheduling)",
-    )
-    g.add_argument(
-        "--no-pin",
-        action="store_true",
-        help="do not pin the nodes to CPUs (default with 2+ CPUs: sim node and controller "
-        "share the last CPU, the recorder, road node and viewer run on the others)",
-    )
+    opt.switch(g, "--no-pin", pin_help)
 
 
 def _add_viewer_arguments(g) -> None:
     """The live Rerun view and the .rrd recording."""
-    g.add_argument(
-        "--rerun",
-        action="store_true",
-        help="watch the run live: start a Rerun viewer server on 127.0.0.1 and stream to it",
-    )
-    g.add_argument(
-        "--rerun-port",
-        type=int,
-        default=9876,
-        metavar="P",
-        help="gRPC port of the Rerun server (web viewer on P + 1; default 9876)",
-    )
-    g.add_argument("--rrd", metavar="FILE", help="also save the run as a Rerun recording (.rrd)")
+    rerun_help = "watch the run live: start a Rerun viewer server on 127.0.0.1 and stream to it"
+    opt.switch(g, "--rerun", rerun_help)
+    port_help = "gRPC port of the Rerun server (web viewer on P + 1; default 9876)"
+    opt.option(g, "--rerun-port", int, 9876, "P", port_help)
+    opt.option(g, "--rrd", None, None, "FILE", "also save the run as a Rerun recording (.rrd)")
 
 
 def _add_hil_arguments(g) -> None:
     """Watchdog, fail-safe, accepted modes, sensors and injected faults."""
-    g.add_argument(
-        "--watchdog-timeout",
-        type=float,
-        default=0.0,
-        metavar="S",
-        help="fail-safe after S s without a valid command (lockstep: simulated time; "
-        "realtime: wall time, 0: 20 dt)",
-    )
-    g.add_argument(
-        "--failsafe-coef",
-        type=float,
-        default=-1.0,
-        metavar="NSPM",
-        help="fail-safe damper coefficient, N s/m (default: the passive damper)",
-    )
-    g.add_argument(
-        "--accepted-modes",
-        default="passive,coefficient,force",
-        metavar="LIST",
-        help="command modes the damper accepts; others are rejected",
-    )
-    g.add_argument(
-        "--sensors",
-        default=None,
-        metavar="SPEC",
-        help="publish /vehicle/sensors with this sensor model ('default' or key=value,...; "
-        "see docs/hil.md)",
-    )
-    g.add_argument(
-        "--use-sensors",
-        action="store_true",
-        help="the controller node answers /vehicle/sensors through its velocity estimator "
-        "(implies --sensors default)",
-    )
-    add_fault_arguments(g, offline=False)
+    opt.add_gate_arguments(g)
+    opt.add_fault_arguments(g, offline=False)
 
 
 def _software_versions() -> dict[str, str]:
@@ -298,25 +231,11 @@ def rig_nodes(args: argparse.Namespace, plan: dict[str, Any], config_file: Path)
                 "suspension_sim", "fault_injector", "fault_injector", plan["hil"]["fault_node"]
             )
         )
-    # /vehicle/state subscribers the sim node waits for before step 0: the recorder, the
-    # controller (unless it answers /vehicle/sensors) or the fault injector relaying to it,
-    # and the road node, which follows the vehicle's distance (the replayed road does not).
-    # The match count does not say who matched: leaving out one that subscribes lets the sim
-    # node start as soon as the others have, before the recorder (a fresh clone's first run
-    # lost its first 315 states so).
-    wait_subscribers = 1
-    if plan["hil"]["fault_node"] is not None:
-        wait_subscribers += 1
-    elif args.mode != "free" and not plan["hil"]["controller"].get("use_sensors", False):
-        wait_subscribers += 1
-    if plan["recorded_road"] is None:
-        wait_subscribers += 1
     server = None
     if viewer:
         bridge, server = _viewer_node(args)
         nodes.append(bridge)
-        wait_subscribers += 1
-    sim_params = dict(plan["sim"], wait_subscribers=wait_subscribers)
+    sim_params = dict(plan["sim"], wait_subscribers=_wait_subscribers(args, plan, viewer))
     rt_priority = int(getattr(args, "rt_priority", 0))
     if not 0 <= rt_priority <= 99:
         raise ValueError(f"--rt-priority: {rt_priority} is not allowed (must be in 0..99)")
@@ -326,6 +245,25 @@ def rig_nodes(args: argparse.Namespace, plan: dict[str, Any], config_file: Path)
     nodes.append(sim_node)
 
     return nodes, sim_node, server
+
+
+def _wait_subscribers(args: argparse.Namespace, plan: dict[str, Any], viewer: bool) -> int:
+    """The /vehicle/state subscribers the sim node waits for before step 0.
+
+    The recorder, the controller (unless it answers /vehicle/sensors) or the fault injector
+    relaying to it, the road node, which follows the vehicle's distance (the replayed road
+    does not), and the viewer's bridge. The match count does not say who matched: leaving out
+    one that subscribes lets the sim node start as soon as the others have, before the
+    recorder (a fresh clone's first run lost its first 315 states so).
+    """
+    count = 1
+    if plan["hil"]["fault_node"] is not None:
+        count += 1
+    elif args.mode != "free" and not plan["hil"]["controller"].get("use_sensors", False):
+        count += 1
+    if plan["recorded_road"] is None:
+        count += 1
+    return count + int(viewer)
 
 
 def _controller_node(plan: dict[str, Any], viewer: bool, *, lockstep: bool):
@@ -440,13 +378,32 @@ def _run_nodes(group, nodes, sim_node, args, plan, critical_cpus) -> list:
     return [p for p in failed if p[0] != "rerun_bridge"]
 
 
+def _prepare(args: argparse.Namespace, plan: dict[str, Any], log_dir: Path):
+    """Write the run's configuration and parameter files into ``log_dir`` and place the nodes
+    on CPUs; returns ``(nodes, sim_node, viewer_server, critical_cpus, params_file)``."""
+    from suspension_sim.rig.launcher import split_cpus, write_params_file
+
+    log_dir.mkdir(parents=True, exist_ok=True)
+    config_file = log_dir / "config.json"
+    config_file.write_text(json.dumps(plan["config"], indent=2, default=str))
+
+    extra = _extra_params(args.params)
+    nodes, sim_node, server = rig_nodes(args, plan, config_file)
+    critical_cpus, background_cpus = (frozenset(), frozenset())
+    if not getattr(args, "no_pin", False):
+        critical_cpus, background_cpus = split_cpus()
+    for spec in nodes:
+        spec.cpus = background_cpus if spec.nice else critical_cpus
+    params_file = write_params_file(log_dir / "params.yaml", nodes, extra)
+    return nodes, sim_node, server, critical_cpus, params_file
+
+
 def run(args: argparse.Namespace) -> int:
     from suspension_sim.rig.launcher import (
         LaunchError,
         ProcessGroup,
         node_environment,
         reserve_domain_id,
-        write_params_file,
     )
 
     plan = build_plan(args)
@@ -460,20 +417,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"ridelab run: error: {exc}", file=sys.stderr)
         return 1
     log_dir = out.parent / (out.name + ".logs")
-    log_dir.mkdir(parents=True, exist_ok=True)
-    config_file = log_dir / "config.json"
-    config_file.write_text(json.dumps(plan["config"], indent=2, default=str))
-
-    extra = _extra_params(args.params)
-    nodes, sim_node, server = rig_nodes(args, plan, config_file)
-    critical_cpus, background_cpus = (frozenset(), frozenset())
-    if not getattr(args, "no_pin", False):
-        from suspension_sim.rig.launcher import split_cpus
-
-        critical_cpus, background_cpus = split_cpus()
-    for spec in nodes:
-        spec.cpus = background_cpus if spec.nice else critical_cpus
-    params_file = write_params_file(log_dir / "params.yaml", nodes, extra)
+    nodes, sim_node, server, critical_cpus, params_file = _prepare(args, plan, log_dir)
     say = (lambda *a: None) if args.quiet else (lambda *a: print(*a, file=sys.stderr))
 
     def _terminate(signum, frame):  # SIGTERM to ridelab run: stop the nodes in order

@@ -10,80 +10,32 @@ from __future__ import annotations
 import argparse
 import math
 
+from suspension_sim.cli import options as opt
 
-def ranged(name: str, option: str, *, scale: float = 1.0, unit: str | None = None):
-    """An argparse type: a number in the range ``ridelab_ros.ranges.RANGES[name]``.
-
-    The error names the option (``'--speed': 200 is not allowed (must be ...)``); ``scale``
-    and ``unit`` as :meth:`Range.check` (an option in ms against a range in s).
-    """
-    from ridelab_ros.ranges import RANGES
-
-    rng = RANGES[name]
-
-    def parse(text: str):
-        try:
-            value = int(text) if rng.integer else float(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(
-                f"'{option}': {text!r} is not allowed (must be {rng.allowed(scale, unit)})"
-            ) from None
-        try:
-            return rng.check(value, option, scale=scale, unit=unit, special=False)
-        except ValueError as exc:
-            raise argparse.ArgumentTypeError(str(exc)) from None
-
-    return parse
+ROAD_HELP = (
+    "road spec: iso8608:C[,seed=N], event:half_sine,height=0.1,length=2,at=20[+iso8608:B], "
+    "sine:amplitude=M,wavelength=M, step:height=M,at=M, csv:PATH, bag:PATH (a recorded road)"
+)
 
 
 def add_run_arguments(parser: argparse.ArgumentParser, *, out_help: str) -> None:
     """Add the run-describing options to ``parser``."""
-    parser.add_argument(
-        "--vehicle",
-        required=True,
+    opt.add_vehicle(
+        parser,
+        "vehicle preset name (e.g. verros2005, semar-t, semar-t:2A) or a vehicle YAML file",
         metavar="PRESET_OR_FILE",
-        help="vehicle preset name (e.g. verros2005, semar-t, semar-t:2A) or a vehicle YAML file",
-    )
-    parser.add_argument(
-        "--road",
         required=True,
-        metavar="SPEC",
-        help="road spec: iso8608:C[,seed=N], "
-        "event:half_sine,height=0.1,length=2,at=20[+iso8608:B], "
-        "sine:amplitude=M,wavelength=M, step:height=M,at=M, csv:PATH, bag:PATH (a recorded road)",
     )
-    parser.add_argument(
-        "--controller",
-        default="passive",
-        metavar="SPEC",
-        help="control law and optional gains, e.g. skyhook-onoff,c_min=300,c_max=4000 "
-        "(default: passive)",
+    opt.option(parser, "--road", None, None, "SPEC", ROAD_HELP, required=True)
+    controller_help = (
+        "control law and optional gains, e.g. skyhook-onoff,c_min=300,c_max=4000 (default: passive)"
     )
-    parser.add_argument(
-        "--speed",
-        required=True,
-        type=ranged("speed_mps", "--speed"),
-        metavar="MPS",
-        help="forward speed, m/s",
-    )
-    parser.add_argument(
-        "--duration",
-        required=True,
-        type=ranged("duration_s", "--duration"),
-        metavar="S",
-        help="simulated duration, s",
-    )
-    parser.add_argument(
-        "--seed", type=ranged("seed", "--seed"), default=None, metavar="N", help="random road seed"
-    )
-    parser.add_argument(
-        "--dt",
-        type=ranged("dt_s", "--dt"),
-        default=1e-3,
-        metavar="S",
-        help="integration step, s (default 0.001)",
-    )
-    parser.add_argument("--out", required=True, metavar="FILE", help=out_help)
+    opt.add_controller(parser, controller_help, default="passive")
+    opt.add_speed(parser, required=True)
+    opt.add_duration(parser, required=True)
+    opt.add_seed(parser)
+    opt.add_dt(parser)
+    opt.add_out(parser, out_help, metavar="FILE")
 
 
 def resolve_road_spec(spec: str, vehicle) -> str:
@@ -123,40 +75,3 @@ def vehicle_config(vehicle) -> dict:
         return obj
 
     return conv(vehicle)
-
-
-def add_fault_arguments(parser: argparse.ArgumentParser, *, offline: bool) -> None:
-    """Add the command fault options (``--fault-latency-ms``, ``--fault-drop``,
-    ``--fault-seed``; ``ridelab run`` also ``--fault-jitter-ms``) to ``parser``."""
-    latency_help = (
-        "command latency, ms, applied ceil(L/dt) steps late through the rig's command gate "
-        "(as 'ridelab run --fault-latency-ms' in lockstep; CSV output only)"
-        if offline
-        else "command latency (lockstep: applied ceil(L/dt) steps late; realtime: wall clock "
-        "via the fault_injector node)"
-    )
-    parser.add_argument(
-        "--fault-latency-ms", type=float, default=0.0, metavar="MS", help=latency_help
-    )
-    if not offline:
-        parser.add_argument(
-            "--fault-jitter-ms",
-            type=float,
-            default=0.0,
-            metavar="MS",
-            help="realtime: uniform jitter added to the latency",
-        )
-    parser.add_argument(
-        "--fault-drop",
-        type=float,
-        default=0.0,
-        metavar="P",
-        help="probability that a command is lost",
-    )
-    parser.add_argument(
-        "--fault-seed",
-        type=ranged("fault_seed", "--fault-seed"),
-        default=0,
-        metavar="N",
-        help="seed of the fault draws",
-    )

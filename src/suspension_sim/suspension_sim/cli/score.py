@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import math
 
+from suspension_sim.cli import options as opt
+
 
 def _weights(text: str):
     try:
@@ -29,49 +31,21 @@ def add_parser(sub):
             "least columns t (s) and az (m/s^2). See docs/metrics.md for every metric."
         ),
     )
-    p.add_argument(
-        "input",
-        metavar="INPUT",
-        help="CSV time history (ridelab simulate) or a bag (directory or .mcap)",
-    )
-    p.add_argument("--json", action="store_true", help="print one JSON object (SI units)")
-    p.add_argument(
-        "--exposure-hours",
-        type=float,
-        default=8.0,
-        metavar="H",
-        help="daily exposure for the health zone, A(8) and the band boundaries (default 8)",
-    )
-    p.add_argument("--travel-limit", type=float, default=None, metavar="M", help="travel limit, m")
-    p.add_argument(
-        "--weights",
-        type=_weights,
-        default=(1 / 3, 1 / 3, 1 / 3),
-        metavar="A1,A2,A3",
-        help="weights of J (Verros et al. 2005 eq. 8; default 1/3 each)",
-    )
-    p.add_argument(
-        "--vehicle",
-        default=None,
-        metavar="SPEC",
-        help="vehicle preset or YAML file: m2, k2 and g for J (quarter car)",
-    )
-    p.add_argument("--m2-kg", type=float, default=None, help="sprung mass for J, kg")
-    p.add_argument("--k2-npm", type=float, default=None, help="suspension stiffness for J2, N/m")
-    p.add_argument(
-        "--sn-exponent",
-        type=float,
-        default=None,
-        metavar="M",
-        help="S-N exponent for the relative Miner damage of the suspension force",
-    )
-    p.add_argument(
-        "--rainflow-bins",
-        type=int,
-        default=None,
-        metavar="N",
-        help="also output the N x N rainflow range-mean matrix of the suspension force",
-    )
+    input_help = "CSV time history (ridelab simulate) or a bag (directory or .mcap)"
+    p.add_argument("input", metavar="INPUT", help=input_help)
+    opt.add_json(p, "print one JSON object (SI units)")
+    exposure_help = "daily exposure for the health zone, A(8) and the band boundaries (default 8)"
+    opt.add_exposure_hours(p, exposure_help)
+    opt.option(p, "--travel-limit", float, None, "M", "travel limit, m")
+    weights_help = "weights of J (Verros et al. 2005 eq. 8; default 1/3 each)"
+    opt.option(p, "--weights", _weights, (1 / 3, 1 / 3, 1 / 3), "A1,A2,A3", weights_help)
+    opt.add_vehicle(p, "vehicle preset or YAML file: m2, k2 and g for J (quarter car)")
+    opt.option(p, "--m2-kg", float, None, None, "sprung mass for J, kg")
+    opt.option(p, "--k2-npm", float, None, None, "suspension stiffness for J2, N/m")
+    sn_help = "S-N exponent for the relative Miner damage of the suspension force"
+    opt.option(p, "--sn-exponent", float, None, "M", sn_help)
+    bins_help = "also output the N x N rainflow range-mean matrix of the suspension force"
+    opt.option(p, "--rainflow-bins", int, None, "N", bins_help)
     p.set_defaults(func=run)
     return p
 
@@ -95,6 +69,12 @@ def _masses(args) -> dict:
             raise ValueError(f"--k2-npm: {args.k2_npm!r} is not allowed (must be > 0)")
         masses["k2_npm"] = args.k2_npm
     return masses
+
+
+def _score_options(args) -> dict:
+    """The keywords of :func:`score_time_history` that come straight from options."""
+    same = ("exposure_hours", "weights", "sn_exponent", "rainflow_bins")
+    return {**{name: getattr(args, name) for name in same}, "travel_limit_m": args.travel_limit}
 
 
 def _fmt(v) -> str:
@@ -218,15 +198,7 @@ def run(args) -> int:
         masses = _masses(args) or masses_from_config(config) or None
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", RecordWarning)
-            res = score_time_history(
-                columns,
-                exposure_hours=args.exposure_hours,
-                travel_limit_m=args.travel_limit,
-                weights=args.weights,
-                masses=masses,
-                sn_exponent=args.sn_exponent,
-                rainflow_bins=args.rainflow_bins,
-            )
+            res = score_time_history(columns, masses=masses, **_score_options(args))
     except (ValueError, OSError) as exc:
         raise CliError(str(exc)) from None
     for msg in res.get("warnings", []):

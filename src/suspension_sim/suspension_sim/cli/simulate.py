@@ -13,7 +13,8 @@ from pathlib import Path
 
 
 def add_parser(sub):
-    from suspension_sim.cli.run_args import add_fault_arguments, add_run_arguments
+    from suspension_sim.cli.options import add_fault_arguments
+    from suspension_sim.cli.run_args import add_run_arguments
 
     p = sub.add_parser(
         "simulate",
@@ -51,11 +52,33 @@ def _faults(args: argparse.Namespace):
     return faults if faults.active else None
 
 
-def run(args: argparse.Namespace) -> int:
+def _bag_config(args: argparse.Namespace, vehicle, road, controller, seed: int) -> dict:
+    """The run configuration an offline bag embeds, as a lockstep run's."""
     import json
     import sys
 
-    from suspension_sim.cli.run_args import resolve_road_spec, vehicle_config
+    from suspension_sim import __version__
+    from suspension_sim.cli.run_args import vehicle_config
+
+    config = {
+        "command": "ridelab simulate " + " ".join(sys.argv[2:]),
+        "vehicle": vehicle_config(vehicle),
+        "vehicle_spec": args.vehicle,
+        "road": road.info(),
+        "controller": controller.spec(),
+        "speed_mps": float(args.speed),
+        "duration_s": float(args.duration),
+        "dt_s": float(args.dt),
+        "mode": "offline",
+        "seed": seed,
+        "software": {"ridelab": __version__},
+    }
+    json.dumps(config, default=str)  # fails early on anything not JSON-able
+    return config
+
+
+def run(args: argparse.Namespace) -> int:
+    from suspension_sim.cli.run_args import resolve_road_spec
     from suspension_sim.control.defaults import resolve_controller
     from suspension_sim.model.simulate import simulate, write_csv
     from suspension_sim.model.vehicle_file import load_vehicle
@@ -81,25 +104,11 @@ def run(args: argparse.Namespace) -> int:
         path = write_csv(result, out)
         what = f"{result.n_steps + 1} rows"
     else:
-        from suspension_sim import __version__
         from suspension_sim.bag.offline import write_offline_bag
 
         if out.exists():
             raise ValueError(f"--out: {str(out)!r} exists already (choose a new bag path)")
-        config = {
-            "command": "ridelab simulate " + " ".join(sys.argv[2:]),
-            "vehicle": vehicle_config(vehicle),
-            "vehicle_spec": args.vehicle,
-            "road": road.info(),
-            "controller": controller.spec(),
-            "speed_mps": float(args.speed),
-            "duration_s": float(args.duration),
-            "dt_s": float(args.dt),
-            "mode": "offline",
-            "seed": seed,
-            "software": {"ridelab": __version__},
-        }
-        json.dumps(config, default=str)  # fails early on anything not JSON-able
+        config = _bag_config(args, vehicle, road, controller, seed)
         path = write_offline_bag(out, result, road, config)
         what = f"{result.n_steps + 1} states"
     print(result.summary())

@@ -15,6 +15,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from suspension_sim.cli import options as opt
+
 #: Preset used for the geometry when the bag names no vehicle, by corner count.
 FALLBACK_PRESETS = {1: "verros2005", 2: "astra-half", 4: "semar-t"}
 
@@ -143,7 +145,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
     )
     p.add_argument("--port", type=int, default=9876, help="gRPC port of the viewer server")
     p.add_argument("--web-port", type=int, default=9090, help="HTTP port of the web viewer")
-    p.add_argument("--vehicle", help="vehicle preset or YAML (default: the bag's)")
+    opt.add_vehicle(p, "vehicle preset or YAML (default: the bag's)", metavar=None)
     p.add_argument("--every", type=int, default=1, help="log every n-th state (default 1)")
     p.add_argument(
         "--window", type=float, default=0.0, help="scrolling plot window, s (0: whole run)"
