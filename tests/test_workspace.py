@@ -2,7 +2,8 @@
 
 ``ros2 run PKG EXE`` finds ``<prefix>/lib/PKG/EXE`` where ``<prefix>`` is the
 package's entry in the ament index (``share/ament_index/resource_index/packages``).
-Every console script declared in a package's ``setup.py`` must resolve that way.
+Every console script declared in a package's ``setup.cfg`` (or ``setup.py``) must resolve
+that way.
 """
 
 from __future__ import annotations
@@ -19,9 +20,14 @@ PYTHON_PACKAGES = ["ridelab_ros", "road_publisher", "controller_node", "suspensi
 
 
 def declared_executables(pkg: str) -> list[str]:
-    """Console scripts named in ``src/<pkg>/setup.py``, read without running it."""
+    """Console scripts named in ``src/<pkg>/setup.cfg`` or ``setup.py``, read without running."""
+    import configparser
+
+    cfg = configparser.ConfigParser()
+    cfg.read(ROOT / "src" / pkg / "setup.cfg")
+    lines = cfg.get("options.entry_points", "console_scripts", fallback="").splitlines()
+    names = [line.split("=")[0].strip() for line in lines if line.strip()]
     tree = ast.parse((ROOT / "src" / pkg / "setup.py").read_text())
-    names: list[str] = []
     for node in ast.walk(tree):
         if isinstance(node, ast.Dict):
             for key, value in zip(node.keys, node.values, strict=True):
@@ -47,6 +53,21 @@ def test_every_package_is_in_the_ament_index() -> None:
         prefix = Path(get_package_prefix(pkg))
         marker = prefix / "share" / "ament_index" / "resource_index" / "packages" / pkg
         assert marker.is_file(), marker
+
+
+#: Files each package installs under ``share/<pkg>`` besides ``package.xml`` (``ros2 launch``,
+#: the road node's default parameters, the DDS profiles).
+SHARED_FILES = {
+    "road_publisher": ["params/road_node.yaml"],
+    "suspension_sim": ["launch/rig.launch.py", "config/fastdds_rig.xml"],
+}
+
+
+def test_data_files_are_installed() -> None:
+    for pkg in PYTHON_PACKAGES:
+        share = Path(get_package_prefix(pkg)) / "share" / pkg
+        for name in ["package.xml", *SHARED_FILES.get(pkg, [])]:
+            assert (share / name).is_file(), f"{share / name} missing: run 'make setup'"
 
 
 def test_package_xml_declares_what_setup_needs() -> None:

@@ -1,24 +1,5 @@
-from setuptools import find_packages, setup
+"""ament_python build of controller_node: everything it installs is declared in setup.cfg."""
 
-package_name = "controller_node"
+from setuptools import setup
 
-setup(
-    name=package_name,
-    version="0.1.0",
-    packages=find_packages(exclude=["test"]),
-    data_files=[
-        ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
-        ("share/" + package_name, ["package.xml"]),
-    ],
-    install_requires=["setuptools"],
-    zip_safe=True,
-    maintainer="ridelab",
-    maintainer_email="ridelab@example.org",
-    description="Semi-active damper control laws and the controller node.",
-    license="Apache-2.0",
-    entry_points={
-        "console_scripts": [
-            "controller = controller_node.controller:main",
-        ],
-    },
-)
+setup()
