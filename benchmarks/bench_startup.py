@@ -1,0 +1,684 @@
+"""Start-up cost of a short rig run (issue 14): where the seconds of ``ridelab run`` go.
+
+Prints, from one process:
+
+* baselines measured here, first: a bare ``python -c pass``, a bare rclpy node's
+  import + init + create + destroy, and two bare rclpy processes' discovery (time until
+  each has matched the other's publisher), all in the rig's environment;
+* for ``ridelab run`` lockstep of ``--duration`` s (default 1), the critical path from
+  the ``ridelab`` process start to its exit, part by part, as seconds, share of the total
+  and multiple of ``python -c pass``: process start, CLI imports and plan, starting the
+  nodes, the sim node's process start, imports, ``rclpy.init`` + DDS participant, set-up
+  (numba cache load), the matching wait (the other nodes coming up, discovery, the fixed
+  settle time), first step, stepping, shutdown and bag close, the run summary. The events
+  come from :mod:`startup_probe`, installed as ``sitecustomize`` in every process of the
+  run (no node is changed), and from the bag's log times;
+* per node: process start, imports, rclpy + participant, set-up, numba, CPU seconds;
+* the import time of each process of the run by top package (``PYTHONPROFILEIMPORTTIME``
+  in a separate run, parsed from the node logs; importtime's own overhead inflates it);
+* with ``--cold``: one more run on an empty numba cache (compilation instead of loading);
+* ``ridelab hil-test --quick``: the battery's wall time and its runs.
+
+Run inside a private network namespace:
+``/work/wt-tools/netns-run tools/run python benchmarks/bench_startup.py [--repeat N]
+[--cold] [--no-hil] [--json FILE]``. Numbers depend on what else the machine does (the
+load average is printed with each); nothing is asserted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import textwrap
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+RUN_ARGS = [
+    "--vehicle", "verros2005", "--road", "iso8608:C", "--controller", "skyhook-onoff",
+    "--speed", "20", "--mode", "lockstep", "--quiet",
+]  # fmt: skip
+#: The sim node's default ``settle_s`` (``suspension_sim.nodes.sim``), used when the run's
+#: parameter file does not set it.
+DEFAULT_SETTLE_S = 0.5
+
+BARE_NODE = textwrap.dedent(
+    """
+    import json, time
+    t0 = time.perf_counter()
+    import rclpy
+    t1 = time.perf_counter()
+    rclpy.init()
+    t2 = time.perf_counter()
+    node = rclpy.create_node("bench_bare")
+    t3 = time.perf_counter()
+    node.destroy_node()
+    rclpy.shutdown()
+    t4 = time.perf_counter()
+    print(json.dumps({"import": t1 - t0, "init": t2 - t1, "create_node": t3 - t2,
+                      "destroy": t4 - t3}))
+    """
+)
+DISCOVERY = textwrap.dedent(
+    """
+    import json, sys, time, rclpy
+    from std_msgs.msg import Empty
+    rclpy.init()
+    me, other = sys.argv[1], sys.argv[2]
+    node = rclpy.create_node("bench_" + me)
+    t0 = time.time()
+    pub = node.create_publisher(Empty, "/bench/" + me, 10)
+    sub = node.create_subscription(Empty, "/bench/" + other, lambda m: None, 10)
+    while pub.get_subscription_count() < 1 or sub.get_publisher_count() < 1:
+        rclpy.spin_once(node, timeout_sec=0.005)
+    t1 = time.time()
+    time.sleep(0.5)  # let the other side match too before this participant leaves
+    print(json.dumps({"node_ready": t0, "matched": t1}))
+    node.destroy_node()
+    rclpy.shutdown()
+    """
+)
+
+# -- parsing (pure; tests/test_bench_startup.py) ----------------------------------------
+
+IMPORTTIME_RE = re.compile(r"^import time:\s+(\d+)\s+\|\s+(\d+)\s+\|(\s*)(\S+)\s*$")
+ROS_LOG_RE = re.compile(r"^\[(\w+)\] \[(\d+(?:\.\d+)?)\] \[([^\]]+)\]: (.*)$")
+
+
+@dataclass(frozen=True)
+class ImportEntry:
+    """One line of ``python -X importtime``: self and cumulative seconds, nesting depth."""
+
+    self_s: float
+    cumulative_s: float
+    depth: int
+    module: str
+
+
+def parse_importtime(text: str) -> list[ImportEntry]:
+    """The ``import time:`` lines of ``text`` (other lines, e.g. a node's log, are skipped)."""
+    out = []
+    for line in text.splitlines():
+        m = IMPORTTIME_RE.match(line.rstrip("\n"))
+        if m:
+            depth = (len(m.group(3)) - 1) // 2
+            out.append(
+                ImportEntry(int(m.group(1)) * 1e-6, int(m.group(2)) * 1e-6, depth, m.group(4))
+            )
+    return out
+
+
+def top_package(module: str) -> str:
+    """``rclpy.node`` -> ``rclpy``; private C parts (``_ctypes``) stay as they are."""
+    return module.split(".", 1)[0]
+
+
+def group_imports(entries: list[ImportEntry]) -> dict[str, float]:
+    """Import seconds by top package (sums of self times), largest first.
+
+    Self times add up to the whole import time without double counting; a package's
+    figure is the time spent executing its own modules, not the packages it pulls in.
+    """
+    sums: dict[str, float] = {}
+    for e in entries:
+        key = top_package(e.module)
+        sums[key] = sums.get(key, 0.0) + e.self_s
+    return dict(sorted(sums.items(), key=lambda kv: -kv[1]))
+
+
+def parse_ros_log(text: str) -> list[tuple[str, float, str, str]]:
+    """``(level, time, logger, message)`` of each ROS log line of a node's log."""
+    out = []
+    for line in text.splitlines():
+        m = ROS_LOG_RE.match(line)
+        if m:
+            out.append((m.group(1), float(m.group(2)), m.group(3), m.group(4)))
+    return out
+
+
+def load_probes(probe_dir: Path) -> dict[str, dict]:
+    """The probe records of a run by process name (``sim_node``, ``ridelab``, ...)."""
+    out = {}
+    for path in sorted(probe_dir.glob("*.json")):
+        data = json.loads(path.read_text())
+        out[data["name"]] = data
+    return out
+
+
+def run_events(
+    probes: dict[str, dict], spawns: dict[str, float], extra: dict[str, float]
+) -> dict[str, float]:
+    """One flat ``process.event -> time`` map of a run: the probes' events, each node's
+    spawn time (``<node>.spawn``) and ``extra`` (``bench.*``, ``bag.*``)."""
+    ev = dict(extra)
+    for name, data in probes.items():
+        for key, t in data["events"].items():
+            ev[f"{name}.{key}"] = t
+    for name, t in spawns.items():
+        ev[f"{name}.spawn"] = t
+    return ev
+
+
+#: The critical path of ``ridelab run``: consecutive intervals from its start to its exit.
+CRITICAL_PATH = (
+    ("ridelab: process start", "bench.start", "ridelab.site"),
+    ("ridelab: imports", "ridelab.site", "ridelab.plan_start"),
+    ("ridelab: plan, config", "ridelab.plan_start", "ridelab.spawn_start"),
+    ("starting the other nodes (Popen)", "ridelab.spawn_start", "sim_node.spawn"),
+    ("sim node: process start", "sim_node.spawn", "sim_node.site"),
+    ("sim node: imports", "sim_node.site", "sim_node.init_start"),
+    ("sim node: rclpy.init + DDS participant", "sim_node.init_start", "sim_node.node_end"),
+    ("sim node: set-up (numba cache load)", "sim_node.node_end", "sim_node.wait_start"),
+    ("sim node: matching wait", "sim_node.wait_start", "sim_node.wait_end"),
+    ("first step", "sim_node.wait_end", "bag.first_state"),
+    ("stepping", "bag.first_state", "bag.last_state"),
+    ("sim node: acks", "bag.last_state", "sim_node.ack_end"),
+    ("sim node: destroy, rclpy shutdown", "sim_node.ack_end", "sim_node.exit"),
+    ("sim node: interpreter teardown", "sim_node.exit", "ridelab.wait_end"),
+    ("launcher: fixed 0.5 s sleep", "ridelab.wait_end", "ridelab.stop_start"),
+    ("stopping the nodes, bag close", "ridelab.stop_start", "ridelab.stop_end"),
+    ("run summary (reads the bag)", "ridelab.stop_end", "ridelab.summary_end"),
+    ("ridelab: exit", "ridelab.summary_end", "bench.end"),
+)
+
+
+@dataclass(frozen=True)
+class Part:
+    """One part of a run: wall seconds and, when both ends are events of the same process,
+    that process's CPU seconds and wall seconds in imports over it (NaN otherwise)."""
+
+    label: str
+    wall_s: float
+    cpu_s: float = float("nan")
+    import_s: float = float("nan")
+
+
+def _same_process(probes: dict[str, dict], a: str, b: str, key: str) -> float:
+    pa, _, ea = a.partition(".")
+    pb, _, eb = b.partition(".")
+    data = probes.get(pa)
+    if pa != pb or data is None or ea not in data[key] or eb not in data[key]:
+        return float("nan")
+    return data[key][eb] - data[key][ea]
+
+
+def critical_path(ev: dict[str, float], probes: dict[str, dict] | None = None) -> list[Part]:
+    """Each :data:`CRITICAL_PATH` part of a run (NaN where an event is missing)."""
+    probes = probes or {}
+    nan = float("nan")
+    return [
+        Part(
+            label,
+            ev.get(b, nan) - ev.get(a, nan),
+            _same_process(probes, a, b, "cpu"),
+            _same_process(probes, a, b, "import_s"),
+        )
+        for label, a, b in CRITICAL_PATH
+    ]
+
+
+def stop_order(ev: dict[str, float]) -> list[tuple[str, float]]:
+    """Seconds from ``stop_all`` to each node's exit (``atexit``), in exit order."""
+    t0 = ev.get("ridelab.stop_start")
+    if t0 is None:
+        return []
+    exits = [(k[: -len(".exit")], t - t0) for k, t in ev.items() if k.endswith(".exit")]
+    return sorted((x for x in exits if x[1] >= 0 and x[0] != "ridelab"), key=lambda x: x[1])
+
+
+def slow_imports(data: dict, t_from: float, t_to: float, top: int = 3) -> list[tuple]:
+    """The slowest outermost imports a process started in ``[t_from, t_to)``:
+    ``(module, seconds, top packages it loaded)``, slowest first."""
+    rows = [
+        (name, dt, new) for name, t, dt, new in data.get("slow_imports", []) if t_from <= t < t_to
+    ]
+    return sorted(rows, key=lambda r: -r[1])[:top]
+
+
+#: Parts whose imports ``bench_startup.py`` lists: (label, process, start event, end event).
+IMPORT_PHASES = (
+    ("ridelab imports", "ridelab", "site", "plan_start"),
+    ("ridelab plan", "ridelab", "plan_start", "spawn_start"),
+    ("ridelab summary", "ridelab", "summary_start", "summary_end"),
+    ("sim node imports", "sim_node", "site", "init_start"),
+    ("sim node set-up", "sim_node", "node_end", "wait_start"),
+)
+
+
+def matching_split(
+    ev: dict[str, float], endpoints: dict[str, list], settle_s: float
+) -> dict[str, float]:
+    """The sim node's matching wait, split: waiting for the other nodes to create the
+    endpoints it waits for (``/vehicle/state`` subscriptions, the ``/damper/command``
+    publisher), discovery once they exist, and the fixed settle time."""
+    start, end = ev.get("sim_node.wait_start"), ev.get("sim_node.wait_end")
+    if start is None or end is None:
+        return {}
+    needed = [
+        t
+        for name, eps in endpoints.items()
+        if name != "sim_node"
+        for topic, t in eps
+        if topic in ("/vehicle/state", "/damper/command") and t <= end
+    ]
+    others_ready = max(needed, default=start)
+    waiting = max(0.0, others_ready - start)
+    settle = min(settle_s, end - start)
+    return {
+        "waiting for the other nodes' endpoints": waiting,
+        "discovery after they exist": max(0.0, end - start - waiting - settle),
+        "settle_s (fixed)": settle,
+    }
+
+
+def node_phases(data: dict, spawn: float | None, cutoff: float) -> dict[str, float]:
+    """Per process: process start, imports, rclpy + participant, set-up up to its last
+    endpoint created before ``cutoff`` (the sim node's first step), numba seconds, CPU
+    seconds at that point (NaN where unknown)."""
+    e, nan = data["events"], float("nan")
+    ready = max((t for _, t in data["endpoints"] if t <= cutoff), default=nan)
+    return {
+        "process start": e.get("site", nan) - (spawn if spawn is not None else nan),
+        "imports": e.get("init_start", nan) - e.get("site", nan),
+        "rclpy.init + participant": e.get("node_end", nan) - e.get("init_start", nan),
+        "set-up to ready": ready - e.get("node_end", nan),
+        "numba": data["numba"]["s"],
+        "numba compilations": float(data["numba"]["misses"]),
+        "imports at ready": _value_at(data, "import_s", ready),
+        "CPU at ready": _value_at(data, "cpu", ready),
+    }
+
+
+def _value_at(data: dict, key: str, t: float) -> float:
+    """``data[key]`` (CPU or import seconds) at the process's last event no later than ``t``."""
+    best = float("nan")
+    times = sorted((te, data[key][k]) for k, te in data["events"].items() if k in data[key])
+    for te, cpu in times:
+        if te <= t:
+            best = cpu
+    return best
+
+
+def _nan_last(x: float) -> float:
+    return -x if x == x else float("inf")
+
+
+def format_parts(parts: list[Part], total: float, baseline_s: float) -> str:
+    """A table ranked by wall seconds: share of ``total``, multiple of ``baseline_s``, and
+    the CPU and import seconds of the process the part lies in."""
+    width = max(len(p.label) for p in parts)
+    cols = ("wall s", "share", "x pass", "CPU s", "imp s")
+    lines = [f"  {'part':<{width}}  " + "  ".join(f"{c:>6}" for c in cols)]
+    for p in sorted(parts, key=lambda p: _nan_last(p.wall_s)):
+        lines.append(
+            f"  {p.label:<{width}}  {p.wall_s:6.2f}  {100 * p.wall_s / total:5.1f}%  "
+            f"{p.wall_s / baseline_s:6.1f}  {p.cpu_s:6.2f}  {p.import_s:6.2f}"
+        )
+    lines.append(f"  {'total (wall)':<{width}}  {total:6.2f}  100.0%  {total / baseline_s:6.1f}")
+    return "\n".join(lines)
+
+
+def median_parts(runs: list[list[Part]]) -> list[Part]:
+    """Part-by-part medians over repeated runs (labels from the first run)."""
+    return [
+        Part(
+            p.label,
+            *(
+                statistics.median(getattr(run[i], f) for run in runs)
+                for f in ("wall_s", "cpu_s", "import_s")
+            ),
+        )  # fmt: skip
+        for i, p in enumerate(runs[0])
+    ]
+
+
+def read_settle_s(params_yaml: str) -> float:
+    """The sim node's ``settle_s`` in a run's parameter file, else the node's default."""
+    m = re.search(r"^\s+settle_s:\s*([0-9.eE+-]+)\s*$", params_yaml, re.M)
+    return float(m.group(1)) if m else DEFAULT_SETTLE_S
+
+
+# -- measuring ---------------------------------------------------------------------------
+
+
+def loadavg() -> str:
+    """The 1, 5 and 15 min load averages."""
+    return " ".join(Path("/proc/loadavg").read_text().split()[:3])
+
+
+def rig_env(domain: int) -> dict[str, str]:
+    """The environment ``ridelab run`` gives its nodes (domain, discovery, Fast DDS profile)."""
+    from suspension_sim.rig.launcher import fastdds_profile, node_environment
+
+    return node_environment(domain, fastdds_profile_file=fastdds_profile())
+
+
+def python_pass_s(n: int = 5) -> float:
+    """Median wall seconds of ``python -c pass`` (the process start baseline)."""
+    walls = []
+    for _ in range(n):
+        t0 = time.perf_counter()
+        subprocess.run([sys.executable, "-c", "pass"], check=True)
+        walls.append(time.perf_counter() - t0)
+    return statistics.median(walls)
+
+
+def bare_node(domain: int) -> dict[str, float]:
+    """A bare rclpy node: import, init, create (the DDS participant), destroy; and the
+    process's whole wall time."""
+    t0 = time.perf_counter()
+    r = subprocess.run(
+        [sys.executable, "-c", BARE_NODE], env=rig_env(domain), capture_output=True, text=True,
+        check=True, timeout=120,
+    )  # fmt: skip
+    out = json.loads(r.stdout.strip().splitlines()[-1])
+    out["wall"] = time.perf_counter() - t0
+    return out
+
+
+def bare_discovery(domain: int) -> float:
+    """Seconds from the later of two bare rclpy processes having its endpoints to both
+    having matched the other's publisher (discovery of two participants, nothing else)."""
+    env = rig_env(domain)
+    procs = [
+        subprocess.Popen(
+            [sys.executable, "-c", DISCOVERY, me, other],
+            env=env,
+            stdout=subprocess.PIPE,
+            text=True,
+        )  # fmt: skip
+        for me, other in (("a", "b"), ("b", "a"))
+    ]
+    res = [json.loads(p.communicate(timeout=120)[0].strip().splitlines()[-1]) for p in procs]
+    return max(r["matched"] for r in res) - max(r["node_ready"] for r in res)
+
+
+def entry_point_lookup_s() -> float:
+    """Seconds the ``ros2 run``-style entry scripts spend finding their entry point
+    (``importlib.metadata`` over every installed distribution), beyond importing it."""
+    code = (
+        "import time, importlib.metadata as md; t = time.perf_counter(); "
+        "[e for e in md.distribution('suspension-sim').entry_points if e.name == 'sim_node']; "
+        "print(time.perf_counter() - t)"
+    )
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    return float(r.stdout.strip())
+
+
+#: The modules the rig's processes import (entry points and their set-up's lazy imports).
+RIG_MODULES = (
+    "suspension_sim.cli.main", "suspension_sim.cli.run", "suspension_sim.nodes.sim",
+    "suspension_sim.model.sim_core", "suspension_sim.nodes.recorder",
+    "controller_node.controller", "road_publisher.road_node", "suspension_sim.metrics.score",
+)  # fmt: skip
+
+
+def _import_wall_s(env: dict[str, str], n: int = 3) -> float:
+    code = f"import time; t = time.perf_counter(); import {', '.join(RIG_MODULES)}; " + (
+        "print(time.perf_counter() - t)"
+    )
+    walls = []
+    for _ in range(n):
+        r = subprocess.run(
+            [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
+        )
+        walls.append(float(r.stdout.strip().splitlines()[-1]))
+    return statistics.median(walls)
+
+
+def bytecode_cost(work: Path) -> dict[str, float]:
+    """Seconds to import :data:`RIG_MODULES` as this environment does (with
+    ``PYTHONDONTWRITEBYTECODE`` set, ridelab's own modules are compiled from source in every
+    process) and with their bytecode cached (``PYTHONPYCACHEPREFIX``, the worktree untouched)."""
+    env = dict(os.environ)
+    as_is = _import_wall_s(env)
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
+    env["PYTHONPYCACHEPREFIX"] = str(work / "pycache")
+    _import_wall_s(env, 1)  # writes the bytecode
+    return {
+        "as_is": as_is,
+        "cached": _import_wall_s(env),
+        "dont_write": "PYTHONDONTWRITEBYTECODE" in os.environ,
+    }
+
+
+def source_key_s() -> float:
+    """Seconds ``suspension_sim/__init__`` spends on the numba cache's source key (parse
+    every numba source with ``ast``, hash them), timed on a second call."""
+    code = (
+        "import time, suspension_sim._numba_cache as c; t = time.perf_counter(); "
+        "c.source_key(c.numba_sources()); print(time.perf_counter() - t)"
+    )
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    return float(r.stdout.strip().splitlines()[-1])
+
+
+def ridelab_cmd(out: Path, duration: float, domain: int, *extra: str) -> list[str]:
+    exe = shutil.which("ridelab") or "ridelab"
+    return [
+        exe, "run", *RUN_ARGS, "--duration", str(duration), "--out", str(out),
+        "--domain-id", str(domain), *extra,
+    ]  # fmt: skip
+
+
+def probe_env(probe_dir: Path, **extra: str) -> dict[str, str]:
+    """This environment with :mod:`startup_probe` as every child's ``sitecustomize``."""
+    site = probe_dir / "site"
+    site.mkdir(parents=True, exist_ok=True)
+    shutil.copy(HERE / "startup_probe.py", site / "sitecustomize.py")
+    env = dict(os.environ, RIDELAB_STARTUP_PROBE_DIR=str(probe_dir), **extra)
+    env["PYTHONPATH"] = os.pathsep.join(p for p in (str(site), env.get("PYTHONPATH")) if p)
+    return env
+
+
+def probed_run(work: Path, tag: str, duration: float, domain: int, **env_extra: str) -> dict:
+    """One ``ridelab run`` with the probe; returns its events, spawns, probes and bag times."""
+    from suspension_sim.bag.reader import read_bag
+
+    out, probe_dir = work / tag, work / f"{tag}.probe"
+    env = probe_env(probe_dir, **env_extra)
+    cmd = ridelab_cmd(out, duration, domain, "--startup-timeout", "900")
+    la = loadavg()
+    t0 = time.time()
+    r = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=3600)
+    t1 = time.time()
+    if r.returncode != 0:
+        raise SystemExit(f"ridelab run failed ({r.returncode}):\n{r.stderr}")
+    log_dir = out.parent / (out.name + ".logs")
+    spawns = {p.stem: p.stat().st_mtime for p in log_dir.glob("*.pid")}
+    t_state = read_bag(out, topics=["/vehicle/state"]).topics["/vehicle/state"].log_time_ns
+    probes = load_probes(probe_dir)
+    extra = {"bench.start": t0, "bench.end": t1}
+    extra.update({"bag.first_state": t_state[0] * 1e-9, "bag.last_state": t_state[-1] * 1e-9})
+    return {
+        "load": la,
+        "events": run_events(probes, spawns, extra),
+        "spawns": spawns,
+        "probes": probes,
+        "settle_s": read_settle_s((log_dir / "params.yaml").read_text()),
+        "wall": t1 - t0,
+        "steps": int(t_state.size),
+    }
+
+
+def importtime_run(work: Path, tag: str, duration: float, domain: int) -> dict[str, dict]:
+    """Import seconds by top package of each process of one run (``PYTHONPROFILEIMPORTTIME``;
+    the nodes print to their logs, ``ridelab run`` to its stderr)."""
+    out = work / tag
+    env = dict(os.environ, PYTHONPROFILEIMPORTTIME="1")
+    r = subprocess.run(
+        ridelab_cmd(out, duration, domain), env=env, capture_output=True, text=True, timeout=3600
+    )
+    if r.returncode != 0:
+        raise SystemExit(f"ridelab run (importtime) failed ({r.returncode}):\n{r.stderr[-3000:]}")
+    texts = {"ridelab": r.stderr}
+    for log in (out.parent / (out.name + ".logs")).glob("*.log"):
+        texts[log.stem] = log.read_text(errors="replace")
+    result = {}
+    for name, text in texts.items():
+        entries = parse_importtime(text)
+        result[name] = {
+            "total": sum(e.self_s for e in entries),
+            "by_package": group_imports(entries),
+        }
+    return result
+
+
+def hil_quick(work: Path) -> dict:
+    """Wall seconds of ``ridelab hil-test --quick`` and the rig runs it made."""
+    out = work / "hil"
+    exe = shutil.which("ridelab") or "ridelab"
+    la = loadavg()
+    t0 = time.perf_counter()
+    r = subprocess.run(
+        [exe, "hil-test", "--controller", "skyhook-onoff", "--quick", "--out", str(out)],
+        capture_output=True, text=True, timeout=3600,
+    )  # fmt: skip
+    wall = time.perf_counter() - t0
+    runs = sum(1 for _ in out.rglob("metadata.yaml"))
+    return {"wall": wall, "runs": runs, "code": r.returncode, "load": la}
+
+
+# -- reporting ---------------------------------------------------------------------------
+
+
+def report_run(run: dict, base_s: float) -> tuple[list[Part], dict[str, float]]:
+    """Print one probed run's critical path, matching split and per-process phases."""
+    ev, probes = run["events"], run["probes"]
+    parts = critical_path(ev, probes)
+    total = ev["bench.end"] - ev["bench.start"]
+    print(f"ridelab run lockstep, {run['steps']} states [load {run['load']}]")
+    print(format_parts(parts, total, base_s))
+    endpoints = {name: p["endpoints"] for name, p in probes.items()}
+    split = matching_split(ev, endpoints, run["settle_s"])
+    print("  matching wait, of which: " + ", ".join(f"{k} {v:.2f} s" for k, v in split.items()))
+    print("  stop_all to each exit: " + ", ".join(f"{n} {t:.2f} s" for n, t in stop_order(ev)))
+    cutoff = ev.get("bag.first_state", float("inf"))
+    t_spawn = ev.get("ridelab.spawn_start", float("nan"))
+    print("  per process, s (ready: its last endpoint before the first step; at: from the "
+          "first spawn):")  # fmt: skip
+    cols = ("start", "imports", "rclpy", "set-up", "numba", "compiled", "imp@rdy", "CPU@rdy")
+    print(f"    {'process':<11} " + " ".join(f"{c:>8}" for c in cols) + "   ready at")
+    for name, data in sorted(probes.items()):
+        if name == "ridelab":
+            continue
+        ph = list(node_phases(data, run["spawns"].get(name), cutoff).values())
+        ready = max((t for _, t in data["endpoints"] if t <= cutoff), default=float("nan"))
+        print(f"    {name:<11} " + " ".join(f"{v:8.2f}" for v in ph) + f"   {ready - t_spawn:8.2f}")
+    for label, proc, a, b in IMPORT_PHASES:
+        data = probes.get(proc)
+        if data is None or a not in data["events"] or b not in data["events"]:
+            continue
+        rows = slow_imports(data, data["events"][a], data["events"][b])
+        print(f"  slowest imports in {label}: " + "; ".join(
+            f"{m} {dt:.2f} s ({', '.join(_packages(new, m))})" for m, dt, new in rows))  # fmt: skip
+    sim = probes.get("sim_node", {}).get("numba")
+    if sim:
+        print(f"  sim node numba: {sim['s']:.2f} s in {sim['calls']} dispatches, of which "
+              f"{sim['imports_s']:.2f} s importing numba's own modules")  # fmt: skip
+    missing = sorted({m for p in probes.values() for m in p["missing"]})
+    if missing:
+        print(f"  probe hooks not found (their parts are NaN): {', '.join(missing)}")
+    return parts, split
+
+
+def _packages(new: list[str], module: str, top: int = 6) -> list[str]:
+    """The public top packages an import loaded, without the imported one's own."""
+    return [n for n in new if not n.startswith("_") and n != top_package(module)][:top]
+
+
+def report_imports(imports: dict[str, dict], top: int = 8) -> None:
+    print("import time by process and top package (-X importtime self times, s):")
+    for name, data in sorted(imports.items(), key=lambda kv: -kv[1]["total"]):
+        pkgs = ", ".join(f"{k} {v:.2f}" for k, v in list(data["by_package"].items())[:top])
+        print(f"  {name:<12} {data['total']:5.2f}: {pkgs}")
+
+
+def measure(args: argparse.Namespace, work: Path) -> dict:
+    """Every measurement of one invocation; prints as it goes, returns the raw numbers."""
+    res: dict = {"load_start": loadavg(), "runs": [], "imports": []}
+    base = python_pass_s()
+    bare = [bare_node(91) for _ in range(3)]
+    disc = [bare_discovery(92 + i) for i in range(3)]
+    ep = entry_point_lookup_s()
+    bc, sk = bytecode_cost(work), source_key_s()
+    res.update(python_pass_s=base, bare_node=bare, bare_discovery_s=disc, entry_point_s=ep)
+    res.update(bytecode=bc, source_key_s=sk)
+    bn = {k: statistics.median(b[k] for b in bare) for k in bare[0]}
+    print(f"baseline python -c pass: {base:.3f} s [load {res['load_start']}]")
+    print(
+        "baseline bare rclpy node (median of 3), s: "
+        + ", ".join(f"{k} {v:.3f}" for k, v in bn.items())
+        + f" ({bn['wall'] / base:.1f}x python -c pass)"
+    )
+    print(
+        f"baseline discovery of two bare rclpy processes: {', '.join(f'{d:.3f}' for d in disc)} s"
+    )
+    print(f"entry-point lookup of a node script (importlib.metadata): {ep:.3f} s")
+    print(
+        f"importing the rig's modules in one process: {bc['as_is']:.2f} s as this environment "
+        f"does (PYTHONDONTWRITEBYTECODE {'set' if bc['dont_write'] else 'unset'}), "
+        f"{bc['cached']:.2f} s with their bytecode cached"
+    )
+    print(f"numba cache source key (ast + sha256 of the numba sources), per process: {sk:.3f} s")
+    probed_run(work, "warmup", 0.1, 93)  # numba compiles into its cache if a kernel changed
+    all_parts = []
+    for i in range(args.repeat):
+        run = probed_run(work, f"run{i}", args.duration, 94)
+        parts, split = report_run(run, base)
+        all_parts.append(parts)
+        res["runs"].append(run | {"parts": [p.__dict__ for p in parts], "matching": split})
+        imports = importtime_run(work, f"imp{i}", args.duration, 95)
+        res["imports"].append(imports)
+        report_imports(imports)
+    if args.repeat > 1:
+        total = statistics.median(r["wall"] for r in res["runs"])
+        print(f"median of {args.repeat} runs:")
+        print(format_parts(median_parts(all_parts), total, base))
+    if args.cold:
+        cold_dir = work / "numba-cold"
+        cold_dir.mkdir()
+        run = probed_run(work, "cold", args.duration, 96, RIDELAB_NUMBA_CACHE_DIR=str(cold_dir))
+        res["cold"] = {n: p["numba"] for n, p in run["probes"].items()} | {"wall": run["wall"]}
+        print(f"cold numba cache [load {run['load']}]: run {run['wall']:.1f} s; " + ", ".join(
+            f"{n} {p['numba']['s']:.1f} s ({p['numba']['misses']} compiled)"
+            for n, p in sorted(run["probes"].items())))  # fmt: skip
+    if not args.no_hil:
+        res["hil"] = [hil_quick(work / f"hil{i}") for i in range(args.repeat)]
+        for h in res["hil"]:
+            print(
+                f"hil-test --quick: {h['wall']:.1f} s for {h['runs']} rig runs "
+                f"({h['wall'] / max(h['runs'], 1):.1f} s a run; exit {h['code']}) "
+                f"[load {h['load']}]"
+            )
+    return res
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--duration", type=float, default=1.0, help="simulated seconds per run")
+    ap.add_argument("--repeat", type=int, default=3, help="probed runs (and hil batteries)")
+    ap.add_argument("--cold", action="store_true", help="one more run on an empty numba cache")
+    ap.add_argument("--no-hil", action="store_true", help="skip the hil-test --quick battery")
+    ap.add_argument("--json", help="also write the raw numbers to this file")
+    args = ap.parse_args()
+    print(f"machine: {os.cpu_count()} CPUs, {sys.executable}, python {sys.version.split()[0]}")
+    with tempfile.TemporaryDirectory(prefix="bench-startup-") as d:
+        res = measure(args, Path(d))
+    res["load_end"] = loadavg()
+    print(f"load at the end: {res['load_end']}")
+    if args.json:
+        Path(args.json).write_text(json.dumps(res, indent=1, default=str))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
