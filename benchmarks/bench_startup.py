@@ -280,11 +280,11 @@ def matching_split(
 
 
 def node_phases(data: dict, spawn: float | None, cutoff: float) -> dict[str, float]:
-    """Per process: process start, imports, rclpy + participant, set-up up to its last
-    endpoint created before ``cutoff`` (the sim node's first step), numba seconds, CPU
-    seconds at that point (NaN where unknown)."""
+    """Per process: process start, imports, rclpy + participant, set-up until
+    :func:`node_ready` before ``cutoff`` (the sim node's first step), numba seconds, import
+    and CPU seconds at that point (NaN where unknown)."""
     e, nan = data["events"], float("nan")
-    ready = max((t for _, t in data["endpoints"] if t <= cutoff), default=nan)
+    ready = node_ready(data, cutoff)
     return {
         "process start": e.get("site", nan) - (spawn if spawn is not None else nan),
         "imports": e.get("init_start", nan) - e.get("site", nan),
@@ -295,6 +295,16 @@ def node_phases(data: dict, spawn: float | None, cutoff: float) -> dict[str, flo
         "imports at ready": _value_at(data, "import_s", ready),
         "CPU at ready": _value_at(data, "cpu", ready),
     }
+
+
+def node_ready(data: dict, cutoff: float) -> float:
+    """When a process was ready: its last endpoint created, or the start of its matching
+    wait (the sim node's ``_wait_for_graph``), before ``cutoff``; NaN if neither."""
+    times = [t for _, t in data["endpoints"] if t <= cutoff]
+    wait = data["events"].get("wait_start")
+    if wait is not None and wait <= cutoff:
+        times.append(wait)
+    return max(times, default=float("nan"))
 
 
 def _value_at(data: dict, key: str, t: float) -> float:
@@ -563,15 +573,15 @@ def report_run(run: dict, base_s: float) -> tuple[list[Part], dict[str, float]]:
     print("  stop_all to each exit: " + ", ".join(f"{n} {t:.2f} s" for n, t in stop_order(ev)))
     cutoff = ev.get("bag.first_state", float("inf"))
     t_spawn = ev.get("ridelab.spawn_start", float("nan"))
-    print("  per process, s (ready: its last endpoint before the first step; at: from the "
-          "first spawn):")  # fmt: skip
+    print("  per process, s (ready: its last endpoint or its matching wait before the first "
+          "step; at: from the first spawn):")  # fmt: skip
     cols = ("start", "imports", "rclpy", "set-up", "numba", "compiled", "imp@rdy", "CPU@rdy")
     print(f"    {'process':<11} " + " ".join(f"{c:>8}" for c in cols) + "   ready at")
     for name, data in sorted(probes.items()):
         if name == "ridelab":
             continue
         ph = list(node_phases(data, run["spawns"].get(name), cutoff).values())
-        ready = max((t for _, t in data["endpoints"] if t <= cutoff), default=float("nan"))
+        ready = node_ready(data, cutoff)
         print(f"    {name:<11} " + " ".join(f"{v:8.2f}" for v in ph) + f"   {ready - t_spawn:8.2f}")
     for label, proc, a, b in IMPORT_PHASES:
         data = probes.get(proc)
@@ -662,6 +672,20 @@ def measure(args: argparse.Namespace, work: Path) -> dict:
     return res
 
 
+def reprint(res: dict) -> None:
+    """Print the probed runs of an earlier ``--json`` again (with this version's analysis)."""
+    base = res["python_pass_s"]
+    print(f"baseline python -c pass: {base:.3f} s [load {res['load_start']}]")
+    all_parts = []
+    for run, imports in zip(res["runs"], res["imports"], strict=True):
+        all_parts.append(report_run(run, base)[0])
+        report_imports(imports)
+    if len(all_parts) > 1:
+        total = statistics.median(r["wall"] for r in res["runs"])
+        print(f"median of {len(all_parts)} runs:")
+        print(format_parts(median_parts(all_parts), total, base))
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--duration", type=float, default=1.0, help="simulated seconds per run")
@@ -669,7 +693,11 @@ def main() -> int:
     ap.add_argument("--cold", action="store_true", help="one more run on an empty numba cache")
     ap.add_argument("--no-hil", action="store_true", help="skip the hil-test --quick battery")
     ap.add_argument("--json", help="also write the raw numbers to this file")
+    ap.add_argument("--report", metavar="JSON", help="print the runs of an earlier --json")
     args = ap.parse_args()
+    if args.report:
+        reprint(json.loads(Path(args.report).read_text()))
+        return 0
     print(f"machine: {os.cpu_count()} CPUs, {sys.executable}, python {sys.version.split()[0]}")
     with tempfile.TemporaryDirectory(prefix="bench-startup-") as d:
         res = measure(args, Path(d))

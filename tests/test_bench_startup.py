@@ -191,9 +191,10 @@ def test_node_phases_and_slow_imports(run_probes):
     assert sim["process start"] == pytest.approx(0.2)
     assert sim["imports"] == pytest.approx(1.5)
     assert sim["rclpy.init + participant"] == pytest.approx(0.5)
-    assert sim["set-up to ready"] == pytest.approx(0.2)  # its last endpoint at 104.7
+    assert sim["set-up to ready"] == pytest.approx(2.5)  # its matching wait from 107.0
     assert sim["numba"] == pytest.approx(1.1)
-    assert sim["CPU at ready"] == pytest.approx(0.7)
+    assert sim["CPU at ready"] == pytest.approx(1.6)
+    assert sim["imports at ready"] == pytest.approx(3.0)
     rec = bs.node_phases(probes["recorder"], spawns["recorder"], cutoff=108.1)
     assert rec["set-up to ready"] == pytest.approx(107.1 - 103.4)  # /rig/status came later
     rows = bs.slow_imports(probes["ridelab"], 101.0, 102.0)
