@@ -4,7 +4,10 @@ Prints, from one process:
 
 * baselines measured here, first: a bare ``python -c pass``, a bare rclpy node's
   import + init + create + destroy, and two bare rclpy processes' discovery (time until
-  each has matched the other's publisher), all in the rig's environment;
+  each has matched the other's publisher), all in the rig's environment; and the costs
+  of single candidates: the entry scripts' entry-point lookup, importing the rig's modules
+  with and without cached bytecode, the numba cache's source key, and how long
+  ``wait_for_all_acked`` waits with Fast DDS's heartbeat period and with a short one;
 * for ``ridelab run`` lockstep of ``--duration`` s (default 1), the critical path from
   the ``ridelab`` process start to its exit, part by part, as seconds, share of the total
   and multiple of ``python -c pass``: process start, CLI imports and plan, starting the
@@ -21,8 +24,9 @@ Prints, from one process:
 
 Run inside a private network namespace:
 ``/work/wt-tools/netns-run tools/run python benchmarks/bench_startup.py [--repeat N]
-[--cold] [--no-hil] [--json FILE]``. Numbers depend on what else the machine does (the
-load average is printed with each); nothing is asserted.
+[--cold] [--no-hil] [--baselines-only] [--json FILE] [--report JSON]``. Numbers depend
+on what else the machine does (the load average is printed with each); nothing is
+asserted. docs/startup.md has the breakdown and what each candidate fix can save.
 """
 
 from __future__ import annotations
@@ -85,6 +89,42 @@ DISCOVERY = textwrap.dedent(
     node.destroy_node()
     rclpy.shutdown()
     """
+)
+
+ACK = textwrap.dedent(
+    """
+    import json, random, sys, time, rclpy
+    from rclpy.duration import Duration
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from std_msgs.msg import Empty
+    rclpy.init()
+    node = rclpy.create_node("bench_ack_" + sys.argv[1])
+    qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+    if sys.argv[1] == "sub":
+        node.create_subscription(Empty, "/bench/ack", lambda m: None, qos)
+        try:
+            rclpy.spin(node)
+        except BaseException:
+            pass
+        raise SystemExit(0)
+    pub = node.create_publisher(Empty, "/bench/ack", qos)
+    while pub.get_subscription_count() < 1:
+        rclpy.spin_once(node, timeout_sec=0.01)
+    time.sleep(0.5)
+    waits = []
+    for _ in range(int(sys.argv[2])):
+        for _ in range(100):
+            pub.publish(Empty())
+        t0 = time.perf_counter()
+        pub.wait_for_all_acked(Duration(seconds=10))
+        waits.append(time.perf_counter() - t0)
+        time.sleep(random.uniform(0.0, 0.3))
+    print(json.dumps(waits))
+    """
+)
+#: A Fast DDS ``<times>`` element setting the reliable writers' heartbeat period to 0.1 s.
+HEARTBEAT_TIMES = (
+    "<times><heartbeat_period><sec>0</sec><nanosec>100000000</nanosec></heartbeat_period>"
 )
 
 # -- parsing (pure; tests/test_bench_startup.py) ----------------------------------------
@@ -411,6 +451,31 @@ def bare_discovery(domain: int) -> float:
     return max(r["matched"] for r in res) - max(r["node_ready"] for r in res)
 
 
+def ack_waits(work: Path, domain: int, heartbeat: bool, n: int = 5) -> list[float]:
+    """Seconds ``wait_for_all_acked`` takes after a burst of 100 samples to one reliable
+    reader, ``n`` times, with the rig's Fast DDS profile, and with ``heartbeat`` its writer
+    heartbeat period set to 0.1 s (Fast DDS's default is 3 s; the reader acknowledges
+    what it has when a heartbeat asks)."""
+    env = rig_env(domain)
+    if heartbeat:
+        from suspension_sim.rig.launcher import FASTDDS_PROFILES_VAR
+
+        xml = Path(env[FASTDDS_PROFILES_VAR]).read_text().replace("<times>", HEARTBEAT_TIMES, 1)
+        profile = work / "fastdds_heartbeat.xml"
+        profile.write_text(xml)
+        env[FASTDDS_PROFILES_VAR] = str(profile)
+    sub = subprocess.Popen([sys.executable, "-c", ACK, "sub"], env=env)
+    try:
+        r = subprocess.run(
+            [sys.executable, "-c", ACK, "pub", str(n)], env=env, capture_output=True,
+            text=True, check=True, timeout=300,
+        )  # fmt: skip
+    finally:
+        sub.terminate()
+        sub.wait(10)
+    return json.loads(r.stdout.strip().splitlines()[-1])
+
+
 def entry_point_lookup_s() -> float:
     """Seconds the ``ros2 run``-style entry scripts spend finding their entry point
     (``importlib.metadata`` over every installed distribution), beyond importing it."""
@@ -431,44 +496,51 @@ RIG_MODULES = (
 )  # fmt: skip
 
 
-def _import_wall_s(env: dict[str, str], n: int = 3) -> float:
-    code = f"import time; t = time.perf_counter(); import {', '.join(RIG_MODULES)}; " + (
-        "print(time.perf_counter() - t)"
+def _import_s(env: dict[str, str], n: int = 3) -> tuple[float, float]:
+    """Median wall and CPU seconds of importing :data:`RIG_MODULES` in a fresh process."""
+    code = (
+        f"import time; t, c = time.perf_counter(), time.process_time(); "
+        f"import {', '.join(RIG_MODULES)}; "
+        "print(time.perf_counter() - t, time.process_time() - c)"
     )
-    walls = []
+    walls, cpus = [], []
     for _ in range(n):
         r = subprocess.run(
             [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
         )
-        walls.append(float(r.stdout.strip().splitlines()[-1]))
-    return statistics.median(walls)
+        wall, cpu = r.stdout.split()[-2:]
+        walls.append(float(wall))
+        cpus.append(float(cpu))
+    return statistics.median(walls), statistics.median(cpus)
 
 
 def bytecode_cost(work: Path) -> dict[str, float]:
-    """Seconds to import :data:`RIG_MODULES` as this environment does (with
+    """Wall and CPU seconds to import :data:`RIG_MODULES` as this environment does (with
     ``PYTHONDONTWRITEBYTECODE`` set, ridelab's own modules are compiled from source in every
     process) and with their bytecode cached (``PYTHONPYCACHEPREFIX``, the worktree untouched)."""
     env = dict(os.environ)
-    as_is = _import_wall_s(env)
+    as_is = _import_s(env)
     env.pop("PYTHONDONTWRITEBYTECODE", None)
     env["PYTHONPYCACHEPREFIX"] = str(work / "pycache")
-    _import_wall_s(env, 1)  # writes the bytecode
+    _import_s(env, 1)  # writes the bytecode
+    cached = _import_s(env)
     return {
-        "as_is": as_is,
-        "cached": _import_wall_s(env),
+        "as_is": as_is[0], "as_is_cpu": as_is[1], "cached": cached[0], "cached_cpu": cached[1],
         "dont_write": "PYTHONDONTWRITEBYTECODE" in os.environ,
-    }
+    }  # fmt: skip
 
 
-def source_key_s() -> float:
-    """Seconds ``suspension_sim/__init__`` spends on the numba cache's source key (parse
-    every numba source with ``ast``, hash them), timed on a second call."""
+def source_key_s() -> tuple[float, float]:
+    """Wall and CPU seconds ``suspension_sim/__init__`` spends on the numba cache's source
+    key (parse every numba source with ``ast``, hash them), timed on a second call."""
     code = (
-        "import time, suspension_sim._numba_cache as c; t = time.perf_counter(); "
-        "c.source_key(c.numba_sources()); print(time.perf_counter() - t)"
+        "import time, suspension_sim._numba_cache as c; "
+        "t, p = time.perf_counter(), time.process_time(); c.source_key(c.numba_sources()); "
+        "print(time.perf_counter() - t, time.process_time() - p)"
     )
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    return float(r.stdout.strip().splitlines()[-1])
+    wall, cpu = r.stdout.split()[-2:]
+    return float(wall), float(cpu)
 
 
 def ridelab_cmd(out: Path, duration: float, domain: int, *extra: str) -> list[str]:
@@ -600,9 +672,15 @@ def report_run(run: dict, base_s: float) -> tuple[list[Part], dict[str, float]]:
     return parts, split
 
 
+#: Packages listed first among those an import loaded (the slow ones of the rig).
+HEAVY = ("scipy", "numba", "llvmlite", "numpy", "rclpy", "mcap", "rosbags", "lark", "yaml")
+
+
 def _packages(new: list[str], module: str, top: int = 6) -> list[str]:
-    """The public top packages an import loaded, without the imported one's own."""
-    return [n for n in new if not n.startswith("_") and n != top_package(module)][:top]
+    """The public top packages an import loaded (:data:`HEAVY` ones first), without the
+    imported one's own."""
+    names = [n for n in new if not n.startswith("_") and n != top_package(module)]
+    return sorted(names, key=lambda n: (HEAVY.index(n) if n in HEAVY else len(HEAVY), n))[:top]
 
 
 def report_imports(imports: dict[str, dict], top: int = 8) -> None:
@@ -620,6 +698,8 @@ def measure(args: argparse.Namespace, work: Path) -> dict:
     disc = [bare_discovery(92 + i) for i in range(3)]
     ep = entry_point_lookup_s()
     bc, sk = bytecode_cost(work), source_key_s()
+    acks = {"rig profile": ack_waits(work, 97, False), "heartbeat 0.1 s": ack_waits(work, 98, True)}
+    res["ack_waits"] = acks
     res.update(python_pass_s=base, bare_node=bare, bare_discovery_s=disc, entry_point_s=ep)
     res.update(bytecode=bc, source_key_s=sk)
     bn = {k: statistics.median(b[k] for b in bare) for k in bare[0]}
@@ -634,11 +714,22 @@ def measure(args: argparse.Namespace, work: Path) -> dict:
     )
     print(f"entry-point lookup of a node script (importlib.metadata): {ep:.3f} s")
     print(
-        f"importing the rig's modules in one process: {bc['as_is']:.2f} s as this environment "
-        f"does (PYTHONDONTWRITEBYTECODE {'set' if bc['dont_write'] else 'unset'}), "
-        f"{bc['cached']:.2f} s with their bytecode cached"
+        f"importing the rig's modules in one process: {bc['as_is']:.2f} s wall "
+        f"({bc['as_is_cpu']:.2f} s CPU) as this environment does (PYTHONDONTWRITEBYTECODE "
+        f"{'set' if bc['dont_write'] else 'unset'}), {bc['cached']:.2f} s "
+        f"({bc['cached_cpu']:.2f} s CPU) with their bytecode cached"
     )
-    print(f"numba cache source key (ast + sha256 of the numba sources), per process: {sk:.3f} s")
+    for label, waits in acks.items():
+        print(
+            f"wait_for_all_acked after 100 samples, {label}: median {statistics.median(waits):.3f} "
+            f"s, max {max(waits):.3f} s"
+        )
+    print(
+        f"numba cache source key (ast + sha256 of the numba sources), per process: "
+        f"{sk[0]:.3f} s wall, {sk[1]:.3f} s CPU"
+    )
+    if args.baselines_only:
+        return res
     probed_run(work, "warmup", 0.1, 93)  # numba compiles into its cache if a kernel changed
     all_parts = []
     for i in range(args.repeat):
@@ -692,6 +783,7 @@ def main() -> int:
     ap.add_argument("--repeat", type=int, default=3, help="probed runs (and hil batteries)")
     ap.add_argument("--cold", action="store_true", help="one more run on an empty numba cache")
     ap.add_argument("--no-hil", action="store_true", help="skip the hil-test --quick battery")
+    ap.add_argument("--baselines-only", action="store_true", help="only the baselines")
     ap.add_argument("--json", help="also write the raw numbers to this file")
     ap.add_argument("--report", metavar="JSON", help="print the runs of an earlier --json")
     args = ap.parse_args()
