@@ -338,11 +338,12 @@ def node_phases(data: dict, spawn: float | None, cutoff: float) -> dict[str, flo
 
 
 def node_ready(data: dict, cutoff: float) -> float:
-    """When a process was ready: its last endpoint created, or the start of its matching
-    wait (the sim node's ``_wait_for_graph``), before ``cutoff``; NaN if neither."""
+    """When a process was ready: its last endpoint created before ``cutoff``, or for the
+    sim node the start of its matching wait (``_wait_for_graph``, after its set-up; the
+    controller's wait comes with its first command); NaN if neither."""
     times = [t for _, t in data["endpoints"] if t <= cutoff]
     wait = data["events"].get("wait_start")
-    if wait is not None and wait <= cutoff:
+    if "setup_end" in data["events"] and wait is not None and wait <= cutoff:
         times.append(wait)
     return max(times, default=float("nan"))
 

@@ -83,6 +83,7 @@ def run_probes(tmp_path):
                 "site": 102.5,
                 "init_start": 104.0,
                 "node_end": 104.5,
+                "setup_end": 106.9,
                 "wait_start": 107.0,
                 "wait_end": 108.0,
                 "ack_end": 110.5,
@@ -95,7 +96,13 @@ def run_probes(tmp_path):
         ),  # fmt: skip
         _probe(
             "controller",
-            {"site": 102.4, "init_start": 104.2, "node_end": 104.6, "exit": 112.6},
+            {
+                "site": 102.4,
+                "init_start": 104.2,
+                "node_end": 104.6,
+                "wait_start": 108.05,
+                "exit": 112.6,
+            },
             endpoints=[("/vehicle/state", 107.2), ("/damper/command", 107.3)],
         ),
         _probe(
@@ -197,6 +204,8 @@ def test_node_phases_and_slow_imports(run_probes):
     assert sim["imports at ready"] == pytest.approx(3.0)
     rec = bs.node_phases(probes["recorder"], spawns["recorder"], cutoff=108.1)
     assert rec["set-up to ready"] == pytest.approx(107.1 - 103.4)  # /rig/status came later
+    ctl = bs.node_phases(probes["controller"], spawns["controller"], cutoff=108.1)
+    assert ctl["set-up to ready"] == pytest.approx(107.3 - 104.6)  # not its first command
     rows = bs.slow_imports(probes["ridelab"], 101.0, 102.0)
     assert rows == [("suspension_sim.control.gate", 0.8, ["scipy", "suspension_sim"])]
     assert bs.slow_imports(probes["ridelab"], 102.0, 103.0) == []
