@@ -45,6 +45,8 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from bench_rig import loadavg
+
 HERE = Path(__file__).resolve().parent
 RUN_ARGS = [
     "--vehicle", "verros2005", "--road", "iso8608:C", "--controller", "skyhook-onoff",
@@ -398,11 +400,6 @@ def read_settle_s(params_yaml: str) -> float:
 
 
 # -- measuring ---------------------------------------------------------------------------
-
-
-def loadavg() -> str:
-    """The 1, 5 and 15 min load averages."""
-    return " ".join(Path("/proc/loadavg").read_text().split()[:3])
 
 
 def rig_env(domain: int) -> dict[str, str]:

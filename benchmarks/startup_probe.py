@@ -153,23 +153,37 @@ def _patch_numba(mod) -> None:
     cls.compile = compile
 
 
-def _patch_sim(mod) -> None:
-    cls = getattr(mod, "SimNode", None)
-    if cls is None:
-        _MISSING.append("SimNode")
-        return
-    _wrap(cls, "__init__", "setup_start", "setup_end")
-    _wrap(cls, "_wait_for_graph", "wait_start", "wait_end")
-    _wrap(cls, "run", "run_start", "run_end")
-    _wrap(cls, "wait_acknowledged", "ack_start", "ack_end")
+#: Methods of the rig's classes the probe times: module -> (class, hooks), each hook
+#: ``(method, start event, end event, keep the first end)``.
+_CLASS_HOOKS = {
+    "suspension_sim.nodes.sim": ("SimNode", (
+        ("__init__", "setup_start", "setup_end", True),
+        ("_wait_for_graph", "wait_start", "wait_end", True),
+        ("run", "run_start", "run_end", True),
+        ("wait_acknowledged", "ack_start", "ack_end", True),
+    )),
+    "controller_node.controller": ("ControllerNode", (
+        ("_await_subscribers", "wait_start", "wait_end", True),
+    )),
+    "suspension_sim.rig.launcher": ("ProcessGroup", (
+        ("start", "spawn_start", "spawn_end", False),
+        ("wait_for", "wait_start", "wait_end", True),
+        ("stop_all", "stop_start", "stop_end", True),
+    )),
+}  # fmt: skip
 
 
-def _patch_controller(mod) -> None:
-    cls = getattr(mod, "ControllerNode", None)
-    if cls is None:
-        _MISSING.append("ControllerNode")
-        return
-    _wrap(cls, "_await_subscribers", "wait_start", "wait_end")
+def _patch_class(module: str):
+    def patch(mod) -> None:
+        name, hooks = _CLASS_HOOKS[module]
+        cls = getattr(mod, name, None)
+        if cls is None:
+            _MISSING.append(name)
+            return
+        for attr, start, end, keep_first_end in hooks:
+            _wrap(cls, attr, start, end, keep_first_end)
+
+    return patch
 
 
 def _patch_node(mod) -> None:
@@ -178,23 +192,11 @@ def _patch_node(mod) -> None:
     _endpoint(mod.Node, "create_subscription")
 
 
-def _patch_launcher(mod) -> None:
-    group = getattr(mod, "ProcessGroup", None)
-    if group is None:
-        _MISSING.append("ProcessGroup")
-        return
-    _wrap(group, "start", "spawn_start", "spawn_end", keep_first_end=False)
-    _wrap(group, "wait_for", "wait_start", "wait_end")
-    _wrap(group, "stop_all", "stop_start", "stop_end")
-
-
 _PATCHES = {
     "rclpy": lambda m: _wrap(m, "init", "init_start", "init_end"),
     "rclpy.node": _patch_node,
     "numba.core.dispatcher": _patch_numba,
-    "suspension_sim.nodes.sim": _patch_sim,
-    "controller_node.controller": _patch_controller,
-    "suspension_sim.rig.launcher": _patch_launcher,
+    **{module: _patch_class(module) for module in _CLASS_HOOKS},
     "suspension_sim.cli.run": lambda m: _wrap(m, "build_plan", "plan_start", "plan_end"),
     "suspension_sim.report.summary": lambda m: _wrap(
         m, "print_bag_summary", "summary_start", "summary_end"

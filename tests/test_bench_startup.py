@@ -20,6 +20,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
 import bench_startup as bs  # noqa: E402
+import startup_probe  # noqa: E402  (inert without RIDELAB_STARTUP_PROBE_DIR)
 
 # captured from a node log of a run with PYTHONPROFILEIMPORTTIME=1 (shortened)
 IMPORTTIME_LOG = """\
@@ -253,6 +254,11 @@ def test_probe_records_a_bare_process_and_patches_the_launcher(tmp_path):
     assert os.environ.get("RIDELAB_STARTUP_PROBE_DIR") is None
 
 
+def _source(module: str) -> Path:
+    """``suspension_sim.nodes.sim`` -> ``src/suspension_sim/suspension_sim/nodes/sim.py``."""
+    return ROOT / "src" / module.split(".")[0] / (module.replace(".", "/") + ".py")
+
+
 def _methods(path: Path, cls: str | None) -> set[str]:
     tree = ast.parse(path.read_text())
     if cls is None:
@@ -263,20 +269,17 @@ def _methods(path: Path, cls: str | None) -> set[str]:
     return set()
 
 
-@pytest.mark.parametrize(
-    "path, cls, names",
-    [
-        ("src/suspension_sim/suspension_sim/nodes/sim.py", "SimNode",
-         {"__init__", "_wait_for_graph", "run", "wait_acknowledged"}),
-        ("src/controller_node/controller_node/controller.py", "ControllerNode",
-         {"_await_subscribers"}),
-        ("src/suspension_sim/suspension_sim/rig/launcher.py", "ProcessGroup",
-         {"start", "wait_for", "stop_all"}),
-        ("src/suspension_sim/suspension_sim/cli/run.py", None, {"build_plan"}),
-        ("src/suspension_sim/suspension_sim/report/summary.py", None, {"print_bag_summary"}),
-    ],
-)  # fmt: skip
-def test_the_functions_the_probe_hooks_exist(path, cls, names):
+HOOKED = [
+    (module, cls, {hook[0] for hook in hooks})
+    for module, (cls, hooks) in startup_probe._CLASS_HOOKS.items()
+] + [
+    ("suspension_sim.cli.run", None, {"build_plan"}),
+    ("suspension_sim.report.summary", None, {"print_bag_summary"}),
+]
+
+
+@pytest.mark.parametrize("module, cls, names", HOOKED)
+def test_the_functions_the_probe_hooks_exist(module, cls, names):
     """A rename would leave the benchmark's parts NaN: update ``startup_probe.py`` with it."""
-    missing = names - _methods(ROOT / path, cls)
-    assert not missing, f"{path}: {cls or 'module'} has no {sorted(missing)}"
+    missing = names - _methods(_source(module), cls)
+    assert not missing, f"{module}: {cls or 'module'} has no {sorted(missing)}"
