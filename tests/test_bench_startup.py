@@ -1,5 +1,6 @@
-"""``benchmarks/bench_startup.py`` keeps working: its parsers on captured output, its
-start-up probe in a bare Python process, and the functions the probe hooks still exist.
+"""``benchmarks/bench_startup.py`` keeps working: its parsers and arithmetic
+(``startup_analysis.py``) on captured output, its start-up probe (``startup_probe.py``) in
+a bare Python process, and the functions the probe hooks still exist.
 
 No ROS graph is started and no wall time is asserted.
 """
@@ -20,6 +21,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
 import bench_startup as bs  # noqa: E402
+import startup_analysis as sa  # noqa: E402
 import startup_probe  # noqa: E402  (inert without RIDELAB_STARTUP_PROBE_DIR)
 
 # captured from a node log of a run with PYTHONPROFILEIMPORTTIME=1 (shortened)
@@ -119,11 +121,11 @@ def run_probes(tmp_path):
     spawns = {"recorder": 102.05, "controller": 102.1, "sim_node": 102.3}
     extra = {"bench.start": 100.0, "bench.end": 115.3}
     extra.update({"bag.first_state": 108.1, "bag.last_state": 109.4})
-    return bs.load_probes(d), spawns, extra
+    return sa.load_probes(d), spawns, extra
 
 
 def test_parse_importtime_skips_other_lines_and_reads_depth():
-    entries = bs.parse_importtime(IMPORTTIME_LOG)
+    entries = sa.parse_importtime(IMPORTTIME_LOG)
     assert [e.module for e in entries] == [
         "_io", "enum", "numpy", "numpy._utils", "rclpy.node", "rclpy", "scipy.linalg._flapack",
     ]  # fmt: skip
@@ -134,18 +136,18 @@ def test_parse_importtime_skips_other_lines_and_reads_depth():
 
 
 def test_group_imports_sums_self_times_by_top_package_largest_first():
-    groups = bs.group_imports(bs.parse_importtime(IMPORTTIME_LOG))
+    groups = sa.group_imports(sa.parse_importtime(IMPORTTIME_LOG))
     assert list(groups)[0] == "rclpy"
     assert groups["rclpy"] == pytest.approx(0.06879 + 0.005)
     assert groups["numpy"] == pytest.approx(0.00231 + 0.00012)
     assert groups["scipy"] == pytest.approx(0.0017)
     assert sum(groups.values()) == pytest.approx(
-        sum(e.self_s for e in bs.parse_importtime(IMPORTTIME_LOG))
+        sum(e.self_s for e in sa.parse_importtime(IMPORTTIME_LOG))
     )
 
 
 def test_parse_ros_log():
-    lines = bs.parse_ros_log(ROS_LOG)
+    lines = sa.parse_ros_log(ROS_LOG)
     assert [(lv, node) for lv, _, node, _ in lines] == [("INFO", "recorder"), ("WARN", "recorder")]
     assert lines[0][1] == pytest.approx(1797573871.264687625)
     assert lines[1][3] == "never appeared in the graph: /vehicle/sensors"
@@ -153,9 +155,9 @@ def test_parse_ros_log():
 
 def test_critical_path_adds_up_to_the_wall_time(run_probes):
     probes, spawns, extra = run_probes
-    ev = bs.run_events(probes, spawns, extra)
-    parts = bs.critical_path(ev, probes)
-    assert [p.label for p in parts] == [label for label, _, _ in bs.CRITICAL_PATH]
+    ev = sa.run_events(probes, spawns, extra)
+    parts = sa.critical_path(ev, probes)
+    assert [p.label for p in parts] == [label for label, _, _ in sa.CRITICAL_PATH]
     walls = {p.label: p.wall_s for p in parts}
     assert sum(walls.values()) == pytest.approx(extra["bench.end"] - extra["bench.start"])
     assert walls["sim node: imports"] == pytest.approx(1.5)
@@ -172,7 +174,7 @@ def test_critical_path_adds_up_to_the_wall_time(run_probes):
 def test_a_missing_event_makes_its_parts_nan(run_probes):
     probes, spawns, extra = run_probes
     del probes["sim_node"]["events"]["ack_end"]
-    parts = {p.label: p.wall_s for p in bs.critical_path(bs.run_events(probes, spawns, extra))}
+    parts = {p.label: p.wall_s for p in sa.critical_path(sa.run_events(probes, spawns, extra))}
     assert math.isnan(parts["sim node: acks"]) and math.isnan(
         parts["sim node: destroy, rclpy shutdown"]
     )
@@ -181,21 +183,21 @@ def test_a_missing_event_makes_its_parts_nan(run_probes):
 
 def test_matching_split_and_stop_order(run_probes):
     probes, spawns, extra = run_probes
-    ev = bs.run_events(probes, spawns, extra)
+    ev = sa.run_events(probes, spawns, extra)
     endpoints = {n: p["endpoints"] for n, p in probes.items()}
-    split = bs.matching_split(ev, endpoints, 0.5)
+    split = sa.matching_split(ev, endpoints, 0.5)
     # the controller's /damper/command publisher came last, 0.3 s into the 1 s wait
     assert split["waiting for the other nodes' endpoints"] == pytest.approx(0.3)
     assert split["settle_s (fixed)"] == pytest.approx(0.5)
     assert split["discovery after they exist"] == pytest.approx(0.2)
-    assert bs.stop_order(ev) == [
+    assert sa.stop_order(ev) == [
         ("controller", pytest.approx(0.1)), ("recorder", pytest.approx(0.9)),
     ]  # fmt: skip
 
 
 def test_node_phases_and_slow_imports(run_probes):
     probes, spawns, _ = run_probes
-    sim = bs.node_phases(probes["sim_node"], spawns["sim_node"], cutoff=108.1)
+    sim = sa.node_phases(probes["sim_node"], spawns["sim_node"], cutoff=108.1)
     assert sim["process start"] == pytest.approx(0.2)
     assert sim["imports"] == pytest.approx(1.5)
     assert sim["rclpy.init + participant"] == pytest.approx(0.5)
@@ -203,33 +205,33 @@ def test_node_phases_and_slow_imports(run_probes):
     assert sim["numba"] == pytest.approx(1.1)
     assert sim["CPU at ready"] == pytest.approx(1.6)
     assert sim["imports at ready"] == pytest.approx(3.0)
-    rec = bs.node_phases(probes["recorder"], spawns["recorder"], cutoff=108.1)
+    rec = sa.node_phases(probes["recorder"], spawns["recorder"], cutoff=108.1)
     assert rec["set-up to ready"] == pytest.approx(107.1 - 103.4)  # /rig/status came later
-    ctl = bs.node_phases(probes["controller"], spawns["controller"], cutoff=108.1)
+    ctl = sa.node_phases(probes["controller"], spawns["controller"], cutoff=108.1)
     assert ctl["set-up to ready"] == pytest.approx(107.3 - 104.6)  # not its first command
-    rows = bs.slow_imports(probes["ridelab"], 101.0, 102.0)
+    rows = sa.slow_imports(probes["ridelab"], 101.0, 102.0)
     assert rows == [("suspension_sim.control.gate", 0.8, ["scipy", "suspension_sim"])]
-    assert bs.slow_imports(probes["ridelab"], 102.0, 103.0) == []
+    assert sa.slow_imports(probes["ridelab"], 102.0, 103.0) == []
 
 
 def test_format_and_median_parts():
     runs = [
-        [bs.Part("a", 1.0, 0.5, 0.2), bs.Part("b", 3.0)],
-        [bs.Part("a", 2.0, 0.7, 0.4), bs.Part("b", 1.0)],
-        [bs.Part("a", 4.0, 0.6, 0.3), bs.Part("b", 2.0)],
+        [sa.Part("a", 1.0, 0.5, 0.2), sa.Part("b", 3.0)],
+        [sa.Part("a", 2.0, 0.7, 0.4), sa.Part("b", 1.0)],
+        [sa.Part("a", 4.0, 0.6, 0.3), sa.Part("b", 2.0)],
     ]
-    med = bs.median_parts(runs)
+    med = sa.median_parts(runs)
     assert (med[0].label, med[0].wall_s, med[0].cpu_s, med[0].import_s) == ("a", 2.0, 0.6, 0.3)
     assert med[1].wall_s == 2.0 and math.isnan(med[1].cpu_s)
-    table = bs.format_parts([bs.Part("slow", 3.0), bs.Part("fast", 1.0)], 4.0, 0.5).splitlines()
+    table = sa.format_parts([sa.Part("slow", 3.0), sa.Part("fast", 1.0)], 4.0, 0.5).splitlines()
     assert table[1].split()[:3] == ["slow", "3.00", "75.0%"]  # ranked by wall time
     assert table[-1].split()[:4] == ["total", "(wall)", "4.00", "100.0%"]
 
 
 def test_read_settle_s():
     params = "sim_node:\n  ros__parameters:\n    mode: lockstep\n    settle_s: 0.25\n"
-    assert bs.read_settle_s(params) == 0.25
-    assert bs.read_settle_s("sim_node:\n  ros__parameters:\n    mode: lockstep\n") == 0.5
+    assert sa.read_settle_s(params) == 0.25
+    assert sa.read_settle_s("sim_node:\n  ros__parameters:\n    mode: lockstep\n") == 0.5
 
 
 def test_probe_records_a_bare_process_and_patches_the_launcher(tmp_path):
@@ -244,7 +246,7 @@ def test_probe_records_a_bare_process_and_patches_the_launcher(tmp_path):
     r = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     assert r.stdout.strip() == "True"
-    probes = bs.load_probes(tmp_path)
+    probes = sa.load_probes(tmp_path)
     data = probes["python-c"]
     assert {"site", "exit"} <= set(data["events"])
     assert data["events"]["exit"] >= data["events"]["site"]
