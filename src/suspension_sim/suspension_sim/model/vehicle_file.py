@@ -230,14 +230,24 @@ def _parse_corner(r: _Reader, name: str) -> Corner:
     return Corner(name, mu, spring, damper, tyre, b, cmin, cmax, tl, lag, fmax, csky, cg)
 
 
-def _deep_merge(base: Any, over: Any) -> Any:
+def deep_merge(base: Any, over: Any) -> Any:
     """Merge ``over`` into ``base``; a mapping with a ``type`` key replaces instead of merging."""
     if isinstance(base, Mapping) and isinstance(over, Mapping) and "type" not in over:
         out = dict(base)
         for k, v in over.items():
-            out[k] = _deep_merge(base[k], v) if k in base else copy.deepcopy(v)
+            out[k] = deep_merge(base[k], v) if k in base else copy.deepcopy(v)
         return out
     return copy.deepcopy(over)
+
+
+def split_variant(spec: str | Path) -> tuple[str, str | None]:
+    """``(preset or path, variant)`` of ``name:variant`` (no variant if ``spec`` is a file)."""
+    text = str(spec)
+    if not Path(text).exists() and ":" in text:
+        head, _, tail = text.rpartition(":")
+        if head and tail and "/" not in tail:
+            return head, tail
+    return text, None
 
 
 def vehicle_from_dict(
@@ -275,7 +285,7 @@ def vehicle_from_dict(
         over = {str(k): v for k, v in variants.items()}[variant]
         if not isinstance(over, Mapping):
             raise _fail(f"variants.{variant}", over, "must be a mapping of overrides")
-        data = _deep_merge({k: v for k, v in data.items() if k != "variants"}, over)
+        data = deep_merge({k: v for k, v in data.items() if k != "variants"}, over)
         data["variants"] = variants
         top = _Reader(data, "")
         top.used.update({"variants", "default_variant"})
@@ -320,7 +330,7 @@ def vehicle_from_dict(
         own = cr.raw(n, {})
         if not isinstance(own, Mapping):
             raise _fail(cr.p(n), own, "must be a mapping of corner keys")
-        merged = _deep_merge(dict(defaults), own)
+        merged = deep_merge(dict(defaults), own)
         if not merged:
             raise ValueError(f"vehicle 'corners.{n}': missing (required key for a {model} car)")
         corners.append(_parse_corner(_Reader(merged, f"corners.{n}"), n))
@@ -371,14 +381,8 @@ def load_vehicle(spec: str | Path) -> Vehicle:
     """
     import yaml
 
-    text = str(spec)
-    variant = None
+    text, variant = split_variant(spec)
     path = Path(text)
-    if not path.exists() and ":" in text:
-        head, _, tail = text.rpartition(":")
-        if head and tail and "/" not in tail:
-            text, variant = head, tail
-            path = Path(text)
     if path.suffix in (".yaml", ".yml") or path.exists():
         if not path.is_file():
             raise ValueError(f"vehicle file {str(path)!r}: not found")
