@@ -8,7 +8,8 @@ Public API::
     result = run_optimization(problem)              # or scheduler="tcp://host:8786"
     write_outputs(result, "out/")
 
-Modules: :mod:`.problem` (problem files), :mod:`.evaluate` (population metrics),
+Modules: :mod:`.problem` (problem files; :mod:`.problem_reader` reads their mappings,
+:mod:`.parameters` addresses the vehicle's parameters), :mod:`.evaluate` (population metrics),
 :mod:`.runner` (pymoo problem, algorithms, outputs), :mod:`.distributed` (backends).
 """
 

@@ -26,16 +26,22 @@ value raises ``ValueError`` naming the field, the value and what is allowed.
 from __future__ import annotations
 
 import copy
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ridelab_ros.ranges import check
-
-from suspension_sim.model.vehicle import CORNER_NAMES
-from suspension_sim.model.vehicle_file import PRESET_DIR, list_presets, vehicle_from_dict
+from suspension_sim.model.vehicle_file import vehicle_from_dict
+from suspension_sim.optimize.parameters import (
+    corner_targets,
+    get_path,
+    is_linear_passive,
+    numeric_paths,
+    pattern_paths,
+    set_path,
+    vehicle_data,
+)
+from suspension_sim.optimize.problem_reader import Reader, apply_overrides, fail, ranged
 
 #: Metrics an objective or constraint can name, with their meaning and where they come from.
 #: ``time``: the batch kernel over the road samples; ``stationary``: the exact stationary
@@ -81,18 +87,6 @@ EVALUATIONS = ("auto", "time", "stationary")
 ALGORITHMS = ("nsga2", "ga", "de", "pattern_search")
 SINGLE_OBJECTIVE = ("ga", "de", "pattern_search")
 ISO_CLASSES = "ABCDEFGH"
-
-
-def _fail(path: str, value: Any, allowed: str) -> ValueError:
-    return ValueError(f"problem '{path}': {value!r} is not allowed ({allowed})")
-
-
-def _ranged(name: str, value: Any, path: str, **kwargs) -> Any:
-    """``value`` checked against the run range ``name`` (``ridelab_ros.ranges``)."""
-    try:
-        return check(name, value, path, **kwargs)
-    except ValueError as exc:
-        raise ValueError(f"problem {exc}") from None
 
 
 @dataclass(frozen=True)
@@ -215,96 +209,7 @@ class OptimizationProblem:
 
 
 # --------------------------------------------------------------------------------------
-# vehicle data: variants, corner defaults, numeric leaves
-
-
-def _deep_merge(base: Any, over: Any) -> Any:
-    """Same rule as vehicle files: a mapping with ``type`` replaces instead of merging."""
-    if isinstance(base, Mapping) and isinstance(over, Mapping) and "type" not in over:
-        out = dict(base)
-        for k, v in over.items():
-            out[k] = _deep_merge(base[k], v) if k in base else copy.deepcopy(v)
-        return out
-    return copy.deepcopy(over)
-
-
-def vehicle_data(spec: str) -> tuple[dict, str]:
-    """Flat vehicle data of ``spec`` (preset or file, optional ``:variant``).
-
-    The variant is applied and ``corner_defaults`` merged into every corner, so that
-    every parameter has exactly one path (``corners.<name>.<key>...``). The result is
-    a valid vehicle file; returns it and the model name.
-    """
-    import yaml
-
-    text, variant = str(spec), None
-    path = Path(text)
-    if not path.exists() and ":" in text:
-        head, _, tail = text.rpartition(":")
-        if head and tail and "/" not in tail:
-            text, variant, path = head, tail, Path(head)
-    if not (path.suffix in (".yaml", ".yml") or path.exists()):
-        if text not in list_presets():
-            raise _fail(
-                "vehicle",
-                spec,
-                "must be a vehicle file or one of the presets " + ", ".join(list_presets()),
-            )
-        path = PRESET_DIR / f"{text}.yaml"
-    if not path.is_file():
-        raise _fail("vehicle", spec, "file not found")
-    data = yaml.safe_load(path.read_text())
-    v = vehicle_from_dict(data, name=path.stem, variant=variant)  # validates
-    variants = data.get("variants", {}) or {}
-    if v.variant is not None:
-        data = _deep_merge({k: x for k, x in data.items() if k != "variants"}, variants[v.variant])
-    data = {k: x for k, x in data.items() if k not in ("variants", "default_variant")}
-    defaults = data.pop("corner_defaults", {}) or {}
-    corners = data.get("corners", {}) or {}
-    data["corners"] = {
-        n: _deep_merge(dict(defaults), corners.get(n, {}) or {}) for n in CORNER_NAMES[v.model]
-    }
-    data["name"] = v.name.replace(":", "-")
-    return data, v.model
-
-
-def numeric_paths(data: Mapping[str, Any], prefix: str = "") -> list[str]:
-    """Every numeric leaf of ``data`` as a dotted path (the addressable parameters)."""
-    out = []
-    for k, x in data.items():
-        p = f"{prefix}{k}"
-        if isinstance(x, Mapping):
-            if k in ("controller_defaults",):
-                continue
-            out += numeric_paths(x, p + ".")
-        elif isinstance(x, (int, float)) and not isinstance(x, bool):
-            out.append(p)
-    return out
-
-
-def get_path(data: Mapping[str, Any], path: str) -> Any:
-    node: Any = data
-    for key in path.split("."):
-        node = node[key]
-    return node
-
-
-def set_path(data: dict, path: str, value: float, copied: set[int] | None = None) -> None:
-    """Set the number at ``path`` (``a.b.c``) of nested mappings.
-
-    With ``copied`` (the ids of the mappings that are ``data``'s own), each other mapping on
-    the path is replaced by a shallow copy before it is written through, so mappings that
-    ``data`` shares with another document are never modified (copy on write).
-    """
-    keys = path.split(".")
-    node = data
-    for key in keys[:-1]:
-        child = node[key]
-        if copied is not None and id(child) not in copied:
-            child = node[key] = dict(child)
-            copied.add(id(child))
-        node = child
-    node[keys[-1]] = float(value)
+# designs
 
 
 def design_data(problem: OptimizationProblem, x) -> dict:
@@ -344,81 +249,17 @@ def design_vehicle(problem: OptimizationProblem, x, name: str | None = None):
 # parsing
 
 
-class _R:
-    """Reader of one mapping of the problem file: typed access and unknown-key check."""
-
-    def __init__(self, data: Any, path: str):
-        if not isinstance(data, Mapping):
-            raise _fail(path or "(top level)", data, "must be a mapping")
-        self.data, self.path, self.used = data, path, set()
-
-    def p(self, key: str) -> str:
-        return f"{self.path}.{key}" if self.path else key
-
-    def get(self, key: str, default: Any = ...) -> Any:
-        self.used.add(key)
-        if key not in self.data:
-            if default is ...:
-                raise ValueError(f"problem '{self.p(key)}': missing (required)")
-            return default
-        return self.data[key]
-
-    def number(self, key: str, default: Any = ..., *, gt=None, ge=None, integer=False) -> Any:
-        x = self.get(key, default)
-        if x is None and default is None:
-            return None
-        ok = isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
-        if integer:
-            ok = ok and float(x) == int(x)
-        kind = "an integer" if integer else "a finite number"
-        if not ok:
-            raise _fail(self.p(key), x, f"must be {kind}")
-        if gt is not None and not x > gt:
-            raise _fail(self.p(key), x, f"must be > {gt:g}")
-        if ge is not None and not x >= ge:
-            raise _fail(self.p(key), x, f"must be >= {ge:g}")
-        return int(x) if integer else float(x)
-
-    def ranged(self, key: str, default: Any = ...) -> Any:
-        """``key`` checked against ``ridelab_ros.ranges.RANGES[key]`` (the run ranges)."""
-        x = self.get(key, default)
-        return _ranged(key, x, self.p(key), special=False)
-
-    def string(self, key: str, default: Any = ..., choices=None) -> str:
-        x = self.get(key, default)
-        if not isinstance(x, str):
-            raise _fail(self.p(key), x, "must be a string")
-        if choices is not None and x not in choices:
-            raise _fail(self.p(key), x, "must be one of " + ", ".join(choices))
-        return x
-
-    def items(self, key: str, default: Any = ...) -> list:
-        x = self.get(key, default)
-        if not isinstance(x, list):
-            raise _fail(self.p(key), x, "must be a list")
-        return x
-
-    def done(self) -> None:
-        extra = sorted(set(map(str, self.data)) - self.used)
-        if extra:
-            raise _fail(
-                self.p(extra[0]),
-                self.data[extra[0]],
-                "unknown key; allowed: " + ", ".join(sorted(self.used)),
-            )
-
-
-def _parse_variable(r: _R, data: Mapping, model: str, gains: Mapping | None) -> DesignVariable:
+def _parse_variable(r: Reader, data: Mapping, model: str, gains: Mapping | None) -> DesignVariable:
     path = r.string("path")
     lo = r.number("min")
     hi = r.number("max")
     if not hi > lo:
-        raise _fail(r.p("max"), hi, f"must be > min = {lo:g} (empty or inverted bounds)")
+        raise fail(r.p("max"), hi, f"must be > min = {lo:g} (empty or inverted bounds)")
     leaves = numeric_paths(data)
     if path.startswith("controller."):
         key = path[len("controller.") :]
         if gains is None:
-            raise _fail(
+            raise fail(
                 r.p("path"),
                 path,
                 "controller gains need a 'controller:' spec in the "
@@ -426,7 +267,7 @@ def _parse_variable(r: _R, data: Mapping, model: str, gains: Mapping | None) -> 
             )
         numeric = {k: g for k, g in gains.items() if isinstance(g, (int, float))}
         if key not in numeric:
-            raise _fail(
+            raise fail(
                 r.p("path"),
                 path,
                 "unknown gain of this controller; allowed: "
@@ -434,34 +275,20 @@ def _parse_variable(r: _R, data: Mapping, model: str, gains: Mapping | None) -> 
             )
         r.done()
         return DesignVariable(path, lo, hi, (path,), float(gains[key]))
-    if path.startswith("corners.*."):
-        rest = path[len("corners.*.") :]
-        targets = tuple(f"corners.{n}.{rest}" for n in CORNER_NAMES[model])
-    else:
-        targets = (path,)
+    targets = corner_targets(path, model)
     for t in targets:
         if t not in leaves:
-            raise _fail(
+            raise fail(
                 r.p("path"),
                 path,
-                "unknown parameter of this vehicle; allowed: " + ", ".join(_pattern_paths(leaves)),
+                "unknown parameter of this vehicle; allowed: " + ", ".join(pattern_paths(leaves)),
             )
     nominal = float(get_path(data, targets[0]))
     r.done()
     return DesignVariable(path, lo, hi, targets, nominal)
 
 
-def _pattern_paths(leaves: list[str]) -> list[str]:
-    out = []
-    for p in leaves:
-        parts = p.split(".")
-        if parts[0] == "corners" and len(parts) > 2:
-            out.append("corners.*." + ".".join(parts[2:]))
-        out.append(p)
-    return list(dict.fromkeys(out))
-
-
-def _parse_objective(r: _R, model: str, evaluation: str) -> Objective:
+def _parse_objective(r: Reader, model: str, evaluation: str) -> Objective:
     metric = r.string("metric", choices=tuple(METRICS))
     sense = r.string("sense", "min", choices=("min", "max"))
     r.done()
@@ -473,60 +300,60 @@ def _check_metric(path: str, metric: str, model: str, evaluation: str) -> None:
     sources = METRICS[metric][1]
     if evaluation not in sources and "linear" not in sources:
         allowed = [m for m, (_, s) in METRICS.items() if evaluation in s or "linear" in s]
-        raise _fail(
+        raise fail(
             path,
             metric,
             f"the {evaluation} evaluation cannot produce it; allowed: " + ", ".join(allowed),
         )
     quarter_only = ("J1", "J2", "J3", "J", "damper_force_rms_n")
     if metric in quarter_only and model != "quarter":
-        raise _fail(
+        raise fail(
             path, metric, f"defined for the quarter car only (this vehicle is a {model} car)"
         )
     if metric == "pitch_acc_rms_radps2" and model == "quarter":
-        raise _fail(path, metric, "a quarter car has no pitch")
+        raise fail(path, metric, "a quarter car has no pitch")
     if metric == "roll_acc_rms_radps2" and model != "full":
-        raise _fail(path, metric, "only a full car has roll")
+        raise fail(path, metric, "only a full car has roll")
 
 
-def _parse_constraint(r: _R, model: str, evaluation: str) -> Constraint:
+def _parse_constraint(r: Reader, model: str, evaluation: str) -> Constraint:
     metric = r.string("metric", choices=tuple(METRICS))
     lo = r.number("min", None)
     hi = r.number("max", None)
     if lo is None and hi is None:
-        raise _fail(r.p("max"), None, "give min, max or both")
+        raise fail(r.p("max"), None, "give min, max or both")
     if lo is not None and hi is not None and not hi > lo:
-        raise _fail(r.p("max"), hi, f"must be > min = {lo:g}")
+        raise fail(r.p("max"), hi, f"must be > min = {lo:g}")
     r.done()
     _check_metric(r.p("metric"), metric, model, evaluation)
     return Constraint(metric, lo, hi)
 
 
-def _parse_roads(r: _R) -> RoadCases:
+def _parse_roads(r: Reader) -> RoadCases:
     classes = r.items("classes")
     for i, c in enumerate(classes):
         if not (isinstance(c, str) and len(c) == 1 and c.upper() in ISO_CLASSES):
-            raise _fail(f"{r.p('classes')}[{i}]", c, "must be an ISO 8608 class letter A-H")
+            raise fail(f"{r.p('classes')}[{i}]", c, "must be an ISO 8608 class letter A-H")
     if not classes:
-        raise _fail(r.p("classes"), classes, "must name at least one class")
+        raise fail(r.p("classes"), classes, "must name at least one class")
     if "speeds_kmh" in r.data and "speeds_mps" in r.data:
-        raise _fail(r.p("speeds_mps"), r.data["speeds_mps"], "give speeds_kmh or speeds_mps")
+        raise fail(r.p("speeds_mps"), r.data["speeds_mps"], "give speeds_kmh or speeds_mps")
     key, scale = ("speeds_kmh", 1 / 3.6) if "speeds_kmh" in r.data else ("speeds_mps", 1.0)
     r.used.update({"speeds_kmh", "speeds_mps"})
     speeds = r.items(key)
     if not speeds:
-        raise _fail(r.p(key), speeds, "must name at least one speed")
+        raise fail(r.p(key), speeds, "must name at least one speed")
     for i, s in enumerate(speeds):
         if not (isinstance(s, (int, float)) and not isinstance(s, bool) and s > 0):
-            raise _fail(f"{r.p(key)}[{i}]", s, "must be a speed > 0: the road excites nothing at 0")
+            raise fail(f"{r.p(key)}[{i}]", s, "must be a speed > 0: the road excites nothing at 0")
         unit = "km/h" if key == "speeds_kmh" else None
-        _ranged("speed_mps", s, f"{r.p(key)}[{i}]", scale=scale, unit=unit)
+        ranged("speed_mps", s, f"{r.p(key)}[{i}]", scale=scale, unit=unit)
     samples = r.number("samples", 10, ge=1, integer=True)
     duration = r.ranged("duration_s", 10.0)
     dt = r.ranged("dt_s", 0.001)
     transient = r.number("transient_s", 1.0, ge=0)
     if transient >= duration:
-        raise _fail(r.p("transient_s"), transient, f"must be < duration_s = {duration:g}")
+        raise fail(r.p("transient_s"), transient, f"must be < duration_s = {duration:g}")
     seed = r.ranged("seed", 1)
     dx = r.number("dx_m", 0.05, gt=0)
     r.done()
@@ -542,7 +369,7 @@ def _parse_roads(r: _R) -> RoadCases:
     )
 
 
-def _parse_bag(r: _R | str, i: int, path: str) -> BagCase:
+def _parse_bag(r: Reader | str, i: int, path: str) -> BagCase:
     from suspension_sim.bag.reader import read_bag
 
     where = f"{path}[{i}]"
@@ -550,26 +377,21 @@ def _parse_bag(r: _R | str, i: int, path: str) -> BagCase:
     try:
         bag = read_bag(bag_path)
     except ValueError as exc:
-        raise _fail(where, bag_path, f"not a readable bag: {exc}") from None
+        raise fail(where, bag_path, f"not a readable bag: {exc}") from None
     road = bag.road
     if road is None:
-        raise _fail(where, bag_path, "the bag has no /road/segments to replay (record the road)")
+        raise fail(where, bag_path, "the bag has no /road/segments to replay (record the road)")
     speed = bag.config.get("speed_mps")
     if not isinstance(speed, (int, float)) or not speed > 0:
-        raise _fail(where, bag_path, "the bag's config has no speed_mps > 0")
+        raise fail(where, bag_path, "the bag's config has no speed_mps > 0")
     duration = float(bag.config.get("duration_s") or 0.0)
     if not isinstance(r, str):
         r.done()
     return BagCase(str(bag_path), float(speed), duration)
 
 
-def problem_from_dict(data: Mapping[str, Any], *, base_dir: str | Path | None = None):
-    """Validate a parsed problem file and return an :class:`OptimizationProblem`.
-
-    Paths in the file (vehicle files, bags) are relative to ``base_dir`` if given.
-    """
-    top = _R(data, "")
-    name = top.string("name", "optimize")
+def _parse_vehicle(top: Reader, base_dir: str | Path | None) -> tuple[str, dict, str]:
+    """``vehicle`` (relative to ``base_dir``) with ``vehicle_set`` applied: spec, data, model."""
     vspec = top.string("vehicle")
     vpath = Path(vspec.rsplit(":", 1)[0]) if ":" in vspec else Path(vspec)
     if base_dir is not None and vpath.suffix in (".yaml", ".yml") and not vpath.is_absolute():
@@ -577,37 +399,39 @@ def problem_from_dict(data: Mapping[str, Any], *, base_dir: str | Path | None = 
     try:
         vdata, model = vehicle_data(vspec)
     except ValueError as exc:
-        raise _fail("vehicle", vspec, str(exc)) from None
+        raise fail("vehicle", vspec, str(exc)) from None
     vset = top.get("vehicle_set", {})
     if not isinstance(vset, Mapping):
-        raise _fail("vehicle_set", vset, "must be a mapping of parameter paths to numbers")
+        raise fail("vehicle_set", vset, "must be a mapping of parameter paths to numbers")
     leaves = numeric_paths(vdata)
     for key, value in vset.items():
         key = str(key)
-        targets = (
-            tuple(f"corners.{n}.{key[len('corners.*.') :]}" for n in CORNER_NAMES[model])
-            if key.startswith("corners.*.")
-            else (key,)
-        )
+        targets = corner_targets(key, model)
         if any(t not in leaves for t in targets):
-            raise _fail(
+            raise fail(
                 f"vehicle_set.{key}",
                 value,
-                "unknown parameter of this vehicle; allowed: " + ", ".join(_pattern_paths(leaves)),
+                "unknown parameter of this vehicle; allowed: " + ", ".join(pattern_paths(leaves)),
             )
         if not (isinstance(value, (int, float)) and not isinstance(value, bool)):
-            raise _fail(f"vehicle_set.{key}", value, "must be a number")
+            raise fail(f"vehicle_set.{key}", value, "must be a number")
         for t in targets:
             set_path(vdata, t, value)
     if vset:
         try:
             vehicle_from_dict(vdata)
         except ValueError as exc:
-            raise _fail("vehicle_set", dict(vset), str(exc)) from None
-    evaluation = top.string("evaluation", "auto", choices=EVALUATIONS)
+            raise fail("vehicle_set", dict(vset), str(exc)) from None
+    return vspec, vdata, model
 
-    ex = _R(top.get("excitation"), "excitation")
-    roads = _parse_roads(_R(ex.get("roads"), "excitation.roads")) if "roads" in ex.data else None
+
+def _parse_excitation(
+    top: Reader, base_dir: str | Path | None
+) -> tuple[RoadCases | None, list[BagCase]]:
+    ex = Reader(top.get("excitation"), "excitation")
+    roads = (
+        _parse_roads(Reader(ex.get("roads"), "excitation.roads")) if "roads" in ex.data else None
+    )
     bags = []
     for i, b in enumerate(ex.items("bags", [])):
         bp = b if isinstance(b, str) else None
@@ -615,81 +439,84 @@ def problem_from_dict(data: Mapping[str, Any], *, base_dir: str | Path | None = 
             bp = str(Path(base_dir) / bp)
         bags.append(
             _parse_bag(
-                bp if bp is not None else _R(b, f"excitation.bags[{i}]"), i, "excitation.bags"
+                bp if bp is not None else Reader(b, f"excitation.bags[{i}]"), i, "excitation.bags"
             )
         )
     ex.done()
     if roads is None and not bags:
-        raise _fail("excitation", dict(ex.data), "give roads, bags or both")
+        raise fail("excitation", dict(ex.data), "give roads, bags or both")
+    return roads, bags
 
-    linear_passive = _is_linear_passive(vdata, model)
+
+def _resolve_evaluation(evaluation: str, vdata: Mapping, model: str, roads, bags) -> str:
+    """``auto`` resolved: stationary for a linear passive quarter car on roads only."""
     if evaluation == "auto":
-        evaluation = (
-            "stationary" if (linear_passive and model == "quarter" and not bags) else "time"
-        )
+        stationary = is_linear_passive(vdata) and model == "quarter" and not bags
+        evaluation = "stationary" if stationary else "time"
     if evaluation == "stationary":
         if model != "quarter":
-            raise _fail(
+            raise fail(
                 "evaluation",
                 "stationary",
                 f"the exact stationary path is for linear "
                 f"quarter cars (this vehicle is a {model} car); use time",
             )
         if bags:
-            raise _fail("evaluation", "stationary", "bags need the time evaluation")
+            raise fail("evaluation", "stationary", "bags need the time evaluation")
         if roads is None:
-            raise _fail("evaluation", "stationary", "needs excitation.roads")
+            raise fail("evaluation", "stationary", "needs excitation.roads")
+    return evaluation
 
+
+def _parse_controller(top: Reader, vdata: Mapping) -> tuple[str | None, dict | None]:
+    """The ``controller`` spec and its continuous gains (None, None without one)."""
     cspec = top.get("controller", None)
-    gains = None
-    if cspec is not None:
-        if not isinstance(cspec, str):
-            raise _fail("controller", cspec, "must be a controller spec string, e.g. skyhook")
-        from controller_node.spec import LAWS
+    if cspec is None:
+        return None, None
+    if not isinstance(cspec, str):
+        raise fail("controller", cspec, "must be a controller spec string, e.g. skyhook")
+    from controller_node.spec import LAWS
 
-        from suspension_sim.control.defaults import resolve_controller
+    from suspension_sim.control.defaults import resolve_controller
 
-        try:
-            ctrl = resolve_controller(cspec, vehicle_from_dict(vdata))
-        except ValueError as exc:
-            raise _fail("controller", cspec, str(exc)) from None
-        # continuous gains only (a choice such as PID's 'signal' is not a design variable)
-        gains = {g.key: ctrl.params[g.key] for g in LAWS[ctrl.name].gains if g.choices is None}
-        if data.get("evaluation") == "stationary":
-            raise _fail("evaluation", "stationary", "a controller needs the time evaluation")
-        evaluation = "time"
+    try:
+        ctrl = resolve_controller(cspec, vehicle_from_dict(vdata))
+    except ValueError as exc:
+        raise fail("controller", cspec, str(exc)) from None
+    # continuous gains only (a choice such as PID's 'signal' is not a design variable)
+    gains = {g.key: ctrl.params[g.key] for g in LAWS[ctrl.name].gains if g.choices is None}
+    if top.data.get("evaluation") == "stationary":
+        raise fail("evaluation", "stationary", "a controller needs the time evaluation")
+    return cspec, gains
+
+
+def _parse_variables(
+    top: Reader, vdata: Mapping, model: str, gains: Mapping | None, evaluation: str
+) -> list[DesignVariable]:
     variables = []
     for i, v in enumerate(top.items("variables")):
-        variables.append(_parse_variable(_R(v, f"variables[{i}]"), vdata, model, gains))
+        variables.append(_parse_variable(Reader(v, f"variables[{i}]"), vdata, model, gains))
     if not variables:
-        raise _fail("variables", [], "give at least one design variable")
+        raise fail("variables", [], "give at least one design variable")
     paths = [t for v in variables for t in v.targets]
     if len(set(paths)) != len(paths):
-        raise _fail("variables", [v.path for v in variables], "each parameter may appear once")
+        raise fail("variables", [v.path for v in variables], "each parameter may appear once")
     if evaluation == "stationary":
         for i, v in enumerate(variables):
             if v.path.split(".")[-1] not in _STATIONARY_KEYS:
-                raise _fail(
+                raise fail(
                     f"variables[{i}].path",
                     v.path,
                     "the stationary path varies "
                     + ", ".join(sorted(_STATIONARY_KEYS))
                     + " only; use time",
                 )
+    return variables
 
-    objectives = [
-        _parse_objective(_R(o, f"objectives[{i}]"), model, evaluation)
-        for i, o in enumerate(top.items("objectives"))
-    ]
-    if not objectives:
-        raise _fail("objectives", [], "give at least one objective")
-    constraints = [
-        _parse_constraint(_R(c, f"constraints[{i}]"), model, evaluation)
-        for i, c in enumerate(top.items("constraints", []))
-    ]
 
-    ar = _R(top.get("algorithm", {}), "algorithm")
-    default_alg = "nsga2" if len(objectives) > 1 else "ga"
+def _parse_algorithm(top: Reader, n_objectives: int) -> AlgorithmSpec:
+    ar = Reader(top.get("algorithm", {}), "algorithm")
+    default_alg = "nsga2" if n_objectives > 1 else "ga"
     alg = AlgorithmSpec(
         ar.string("name", default_alg, choices=ALGORITHMS),
         ar.number("pop_size", 50, ge=2, integer=True),
@@ -697,21 +524,54 @@ def problem_from_dict(data: Mapping[str, Any], *, base_dir: str | Path | None = 
         ar.number("seed", 1, ge=0, integer=True),
     )
     ar.done()
-    if alg.name in SINGLE_OBJECTIVE and len(objectives) != 1:
-        raise _fail(
+    if alg.name in SINGLE_OBJECTIVE and n_objectives != 1:
+        raise fail(
             "algorithm.name",
             alg.name,
-            f"is single-objective ({len(objectives)} "
+            f"is single-objective ({n_objectives} "
             "objectives given); use nsga2 or one objective (e.g. the weighted J)",
         )
+    return alg
 
+
+def _parse_index_weights(top: Reader) -> tuple[float, float, float]:
     w = top.get("index_weights", [1 / 3, 1 / 3, 1 / 3])
     if not (
         isinstance(w, list)
         and len(w) == 3
         and all(isinstance(a, (int, float)) and a >= 0 for a in w)
     ):
-        raise _fail("index_weights", w, "must be three weights a1, a2, a3 >= 0")
+        raise fail("index_weights", w, "must be three weights a1, a2, a3 >= 0")
+    return tuple(float(a) for a in w)
+
+
+def problem_from_dict(data: Mapping[str, Any], *, base_dir: str | Path | None = None):
+    """Validate a parsed problem file and return an :class:`OptimizationProblem`.
+
+    Paths in the file (vehicle files, bags) are relative to ``base_dir`` if given.
+    """
+    top = Reader(data, "")
+    name = top.string("name", "optimize")
+    vspec, vdata, model = _parse_vehicle(top, base_dir)
+    evaluation = top.string("evaluation", "auto", choices=EVALUATIONS)
+    roads, bags = _parse_excitation(top, base_dir)
+    evaluation = _resolve_evaluation(evaluation, vdata, model, roads, bags)
+    cspec, gains = _parse_controller(top, vdata)
+    if cspec is not None:
+        evaluation = "time"
+    variables = _parse_variables(top, vdata, model, gains, evaluation)
+    objectives = [
+        _parse_objective(Reader(o, f"objectives[{i}]"), model, evaluation)
+        for i, o in enumerate(top.items("objectives"))
+    ]
+    if not objectives:
+        raise fail("objectives", [], "give at least one objective")
+    constraints = [
+        _parse_constraint(Reader(c, f"constraints[{i}]"), model, evaluation)
+        for i, c in enumerate(top.items("constraints", []))
+    ]
+    alg = _parse_algorithm(top, len(objectives))
+    index_weights = _parse_index_weights(top)
     n_freq = top.number("n_freq", 2000, ge=64, integer=True)
     chunks = top.number("chunks", 0, ge=0, integer=True)
     top.done()
@@ -726,7 +586,7 @@ def problem_from_dict(data: Mapping[str, Any], *, base_dir: str | Path | None = 
         bags=tuple(bags),
         evaluation=evaluation,
         algorithm=alg,
-        index_weights=tuple(float(a) for a in w),
+        index_weights=index_weights,
         n_freq=n_freq,
         chunks=chunks,
         source=copy.deepcopy(dict(data)),
@@ -738,57 +598,17 @@ def problem_from_dict(data: Mapping[str, Any], *, base_dir: str | Path | None = 
 _STATIONARY_KEYS = {"mass_kg", "unsprung_mass_kg", "k_npm", "c_nspm", "inerter_kg"}
 
 
-def _is_linear_passive(vdata: Mapping, model: str) -> bool:
-    for c in vdata["corners"].values():
-        if c["spring"].get("type") != "linear" or c["damper"].get("type") != "linear":
-            return False
-    return True
-
-
-def apply_overrides(data: Mapping[str, Any], overrides: list[str]) -> dict:
-    """Apply ``key.sub=value`` overrides (YAML values) to a parsed problem file.
-
-    List items are addressed by index: ``algorithm.n_gen=10``,
-    ``excitation.roads.classes=[A]``, ``variables.0.max=4000``.
-    """
-    import yaml
-
-    out = copy.deepcopy(dict(data))
-    for item in overrides:
-        if "=" not in item:
-            raise _fail("--set", item, "must be KEY=VALUE, e.g. algorithm.n_gen=20")
-        key, _, text = item.partition("=")
-        value = yaml.safe_load(text)
-        keys = key.strip().split(".")
-        node: Any = out
-        for i, k in enumerate(keys[:-1]):
-            nxt = node[int(k)] if isinstance(node, list) else node.get(k)
-            if nxt is None:
-                if isinstance(node, list):
-                    raise _fail("--set", item, f"no item {k} in '{'.'.join(keys[:i])}'")
-                node[k] = nxt = {}
-            node = nxt
-        last = keys[-1]
-        if isinstance(node, list):
-            node[int(last)] = value
-        elif isinstance(node, dict):
-            node[last] = value
-        else:
-            raise _fail("--set", item, f"'{'.'.join(keys[:-1])}' is not a mapping")
-    return out
-
-
 def load_problem(path: str | Path, overrides: list[str] | None = None) -> OptimizationProblem:
     """Read, override and validate a problem file (see :func:`problem_from_dict`)."""
     import yaml
 
     p = Path(path)
     if not p.is_file():
-        raise _fail("--problem", str(path), "file not found")
+        raise fail("--problem", str(path), "file not found")
     try:
         data = yaml.safe_load(p.read_text())
     except yaml.YAMLError as exc:
-        raise _fail("--problem", str(path), f"not valid YAML ({exc})") from None
+        raise fail("--problem", str(path), f"not valid YAML ({exc})") from None
     if overrides:
         data = apply_overrides(data, overrides)
     return problem_from_dict(data, base_dir=p.parent)
