@@ -24,7 +24,7 @@ peaks is reported as the scale of their sampling spread. A check passes when
 Because the rig replays the same roads with the same integrator, the agreement is in
 fact near-exact: the rig's sim node calls the scalar kernels (:mod:`suspension_sim.model.kernels`)
 in the same order as the offline closed loop, so its bags equal
-:func:`state_columns_offline` (the offline closed loop in the sim node's ``VehicleState``
+:func:`.rig_runs.state_columns_offline` (the offline closed loop in the sim node's ``VehicleState``
 convention) bit for bit (reported as "rig vs offline"); the batch kernel evaluates the
 same laws in another operation order (FMA contraction, lanes), so a passive design's
 prediction differs from the rig by rounding only (~1e-15 relative). For a controller
@@ -41,8 +41,8 @@ measured by the rig; they are listed with the prediction only.
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
+import json
 import math
 import re
 import time
@@ -51,13 +51,13 @@ from pathlib import Path
 
 import numpy as np
 
-from suspension_sim.optimize.problem import (
-    OptimizationProblem,
-    controller_spec,
-    design_vehicle,
-    get_path,
-    numeric_paths,
-    vehicle_data,
+from suspension_sim.optimize.parameters import get_path, numeric_paths, vehicle_data
+from suspension_sim.optimize.problem import OptimizationProblem, controller_spec, design_vehicle
+from suspension_sim.optimize.rig_runs import (
+    RunStats,
+    offline_runs,
+    prepare_out_dir,
+    run_rig_cases,
 )
 
 #: How the Monte Carlo error of each metric is formed (module docstring).
@@ -133,6 +133,19 @@ class MetricCheck:
         return abs(self.rig - self.predicted) <= self.k * self.se
 
 
+#: The leading keys of ``verify.json``, in order (then ``checks``, ``runs``, ``per_run``).
+_SUMMARY_KEYS = (
+    "design",
+    "evaluation",
+    "k",
+    "passed",
+    "roads_identical",
+    "rig_vs_offline_max_rel",
+    "rig_vs_prediction_max_rel",
+    "wall_s",
+)
+
+
 @dataclass
 class VerifyReport:
     """Outcome of :func:`verify_design` (printed by ``ridelab verify``)."""
@@ -176,22 +189,59 @@ class VerifyReport:
         return "\n".join(lines)
 
     def to_dict(self) -> dict:
-        return {
-            "design": self.design,
-            "evaluation": self.evaluation,
-            "k": self.k,
-            "passed": self.passed,
-            "roads_identical": self.roads_identical,
-            "rig_vs_offline_max_rel": self.rig_vs_offline_max_rel,
-            "rig_vs_prediction_max_rel": self.rig_vs_prediction_max_rel,
-            "wall_s": self.wall_s,
-            "checks": [
-                dataclasses.asdict(c) | {"z": c.z, "rel_diff": c.rel_diff, "passed": c.passed}
-                for c in self.checks
-            ],
-            "runs": self.runs,
-            "per_run": self.per_run,
-        }
+        out = {key: getattr(self, key) for key in _SUMMARY_KEYS}
+        out["checks"] = [
+            dataclasses.asdict(c) | {"z": c.z, "rel_diff": c.rel_diff, "passed": c.passed}
+            for c in self.checks
+        ]
+        return out | {"runs": self.runs, "per_run": self.per_run}
+
+
+def _design_controller(problem: OptimizationProblem, design: str, controller: str | None):
+    """The controller spec that carries the design's gains (None for a passive problem)."""
+    if problem.controller is None or controller is not None:
+        return controller
+    spec = None
+    path = Path(design.rsplit(":", 1)[0] if not Path(design).exists() else design)
+    if path.is_file():
+        m = re.search(r"^# Controller \(ridelab run --controller\): (\S+)", path.read_text(), re.M)
+        spec = m.group(1) if m else None
+    if spec is None:
+        raise ValueError(
+            f"verify 'design': {design!r} names no controller (the problem optimises "
+            f"'{problem.controller}' gains); give --controller SPEC"
+        )
+    return spec
+
+
+def _gain_value(gains: dict, spec: str | None, i: int, path: str) -> float:
+    key = path[len("controller.") :]
+    if key not in gains:
+        raise ValueError(
+            f"verify '--controller': {spec!r} does not set gain {key!r} (variables[{i}] {path})"
+        )
+    try:
+        return float(gains[key])
+    except ValueError:
+        raise ValueError(
+            f"verify '--controller': gain {key}={gains[key]!r} is not allowed (must be a number)"
+        ) from None
+
+
+def _design_value(design: str, data: dict, leaves: set, i: int, var) -> float:
+    vals = []
+    for t in var.targets:
+        if t not in leaves:
+            raise ValueError(
+                f"verify 'design': {design!r} has no parameter {t!r} (variables[{i}] {var.path})"
+            )
+        vals.append(float(get_path(data, t)))
+    if len(set(vals)) != 1:
+        raise ValueError(
+            f"verify 'design': {design!r} has different values {vals} at "
+            f"{', '.join(var.targets)} (variables[{i}] {var.path} sets one value at every corner)"
+        )
+    return vals[0]
 
 
 def design_problem(problem: OptimizationProblem, design: str, controller: str | None = None):
@@ -221,54 +271,18 @@ def design_problem(problem: OptimizationProblem, design: str, controller: str | 
             f"the problem's vehicle {problem.vehicle!r})"
         )
     leaves = set(numeric_paths(data))
-    spec = controller
-    if problem.controller is not None and spec is None:
-        path = Path(design.rsplit(":", 1)[0] if not Path(design).exists() else design)
-        if path.is_file():
-            m = re.search(
-                r"^# Controller \(ridelab run --controller\): (\S+)", path.read_text(), re.M
-            )
-            spec = m.group(1) if m else None
-        if spec is None:
-            raise ValueError(
-                f"verify 'design': {design!r} names no controller (the problem optimises "
-                f"'{problem.controller}' gains); give --controller SPEC"
-            )
+    spec = _design_controller(problem, design, controller)
     gains = {}
     if spec is not None:
         for part in spec.split(",")[1:]:
             key, _, val = part.partition("=")
             gains[key.strip()] = val
-    x = []
-    for i, v in enumerate(problem.variables):
-        if v.path.startswith("controller."):
-            key = v.path[len("controller.") :]
-            if key not in gains:
-                raise ValueError(
-                    f"verify '--controller': {spec!r} does not set gain {key!r} "
-                    f"(variables[{i}] {v.path})"
-                )
-            try:
-                x.append(float(gains[key]))
-            except ValueError:
-                raise ValueError(
-                    f"verify '--controller': gain {key}={gains[key]!r} is not allowed "
-                    "(must be a number)"
-                ) from None
-            continue
-        vals = []
-        for t in v.targets:
-            if t not in leaves:
-                raise ValueError(
-                    f"verify 'design': {design!r} has no parameter {t!r} (variables[{i}] {v.path})"
-                )
-            vals.append(float(get_path(data, t)))
-        if len(set(vals)) != 1:
-            raise ValueError(
-                f"verify 'design': {design!r} has different values {vals} at "
-                f"{', '.join(v.targets)} (variables[{i}] {v.path} sets one value at every corner)"
-            )
-        x.append(vals[0])
+    x = [
+        _gain_value(gains, spec, i, v.path)
+        if v.path.startswith("controller.")
+        else _design_value(design, data, leaves, i, v)
+        for i, v in enumerate(problem.variables)
+    ]
     p2 = dataclasses.replace(problem, vehicle_data=data)
     # the rig runs the law exactly as the prediction does: the problem's spec with the
     # design's gain variables (gains outside the variables keep the problem's values)
@@ -276,58 +290,93 @@ def design_problem(problem: OptimizationProblem, design: str, controller: str | 
     return p2, np.array(x, dtype=float), spec
 
 
-def _safe(label: str) -> str:
-    return re.sub(r"[^A-Za-z0-9_.-]+", "_", label)
+def _check_verify_arguments(problem: OptimizationProblem, k: float, out: Path) -> None:
+    if not (isinstance(k, (int, float)) and math.isfinite(k) and k > 0):
+        raise ValueError(f"verify '--k': {k!r} is not allowed (must be > 0)")
+    if problem.bags:
+        raise ValueError(
+            f"verify 'excitation.bags': {[b.path for b in problem.bags]} is not allowed (the "
+            "rig replays the ISO road samples; score a bag's own run with 'ridelab score', or "
+            "drop the bags with --set excitation.bags=[])"
+        )
+    if problem.roads is None:
+        raise ValueError("verify 'excitation.roads': missing (the rig replays ISO road samples)")
+    if problem.roads.samples < 2:
+        raise ValueError(
+            f"verify 'excitation.roads.samples': {problem.roads.samples} is not allowed (must be "
+            ">= 2: the Monte Carlo error needs at least two road samples)"
+        )
+    if (out / "rig").exists():
+        raise ValueError(
+            f"verify '--out': {str(out)!r} holds a previous verification (choose a new folder)"
+        )
 
 
-def write_profile_csv(path: Path, heights_m: np.ndarray, dx_m: float) -> Path:
-    """A one-track road CSV (``x,z``) that reads back bit for bit (17 significant digits)."""
-    x = np.arange(heights_m.size) * dx_m
-    with path.open("w") as f:
-        f.write("# ISO 8608 road sample of a ridelab optimize problem (ridelab verify)\n")
-        f.write("x,z\n")
-        np.savetxt(f, np.column_stack([x, heights_m]), fmt="%.17g", delimiter=",")
-    return path
+def _predicted_runs(p2, x, vehicle, roads, need_aw: bool):
+    """The prediction's per-run statistics: the batch kernel (passive) or the optimiser's
+    closed loop (controller; its own runs, commands of step k)."""
+    from suspension_sim.model.kernel_batch import batch_simulate
+    from suspension_sim.model.kernel_params import pack_vehicles
+    from suspension_sim.optimize.evaluate import closed_loop_batch
+
+    rz, rv, dt, k0 = roads.groups[0]
+    if p2.controller is None:
+        return batch_simulate(pack_vehicles([vehicle]), rz, rv, dt, k_start=k0, on_diverge="nan")
+    speeds = [c["speed_mps"] for c in roads.iso_cases]
+    return closed_loop_batch(p2, x[None], [vehicle], rz, rv, dt, k0, speeds, need_aw)
 
 
-def state_columns_offline(vehicle, spec: str, heights_m, dx_m, speed_mps, dt_s, n_steps):
-    """``/vehicle/state`` columns the lockstep rig publishes for this run, computed offline.
-
-    :func:`simulate.simulate` closed loop with ``spec`` on the road inputs of ``n_steps + 1``
-    steps (the last row is the road of the last state), as
-    :meth:`simulate.SimulationResult.columns`: the columns a bag of the run reads as.
-    """
-    from suspension_sim.control.defaults import resolve_controller
-    from suspension_sim.model.simulate import road_inputs_from_heights, simulate
-
-    delays, tracks = vehicle.axle_delays_m(), vehicle.corner_tracks()
-    rz, rv = road_inputs_from_heights(
-        np.asarray(heights_m)[None], dx_m, delays, tracks, speed_mps, dt_s, n_steps + 1
-    )
-    res = simulate(
-        vehicle,
-        None,
-        speed_mps=speed_mps,
-        duration_s=n_steps * dt_s,
-        dt_s=dt_s,
-        controller=resolve_controller(spec, vehicle),
-        road_arrays=(rz, rv),
-    )
-    return res.columns()
+def _max_rel(a, b) -> float:
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    scale = np.maximum(np.abs(a), np.abs(b))
+    ok = scale > 0
+    return float(np.max(np.abs(a - b)[ok] / scale[ok])) if ok.any() else 0.0
 
 
-def _run_rig(argv: list[str], log: Path) -> int:
-    """``ridelab run ARGV`` in this process (the nodes are processes), output to ``log``."""
-    from suspension_sim.cli import run as cli_run
-    from suspension_sim.cli.main import build_parser
+def _metric_checks(p2: OptimizationProblem, predicted, rig_m, off_m, k: float):
+    """One :class:`MetricCheck` per objective or constraint metric (first role wins)."""
+    roles = [(o.metric, "objective") for o in p2.objectives]
+    roles += [(c.metric, "constraint") for c in p2.constraints]
+    checks, seen = [], set()
+    for metric, role in roles:
+        if metric in seen:
+            continue
+        seen.add(metric)
+        pred = float(predicted[metric][0])
+        if metric in MODEL_METRICS or metric + "@runs" not in rig_m:
+            checks.append(MetricCheck(metric, role, pred, None, None, None, k))
+            continue
+        if p2.evaluation == "time":  # the prediction's own Monte Carlo error
+            se = monte_carlo_se(metric, pred, predicted[metric + "@runs"][0])
+        else:  # exact prediction: the rig's runs carry the sampling error
+            se = monte_carlo_se(metric, float(rig_m[metric][0]), rig_m[metric + "@runs"][0])
+        checks.append(
+            MetricCheck(metric, role, pred, float(rig_m[metric][0]), float(off_m[metric][0]), se, k)
+        )
+    return checks
 
-    args = build_parser().parse_args(["run", *argv])
-    with (
-        log.open("w") as f,
-        contextlib.redirect_stdout(f),
-        contextlib.redirect_stderr(f),
-    ):
-        return cli_run.run(args)
+
+def _evaluator_with_roads(p2: OptimizationProblem, vehicle):
+    """The optimiser's evaluator of ``p2``, with the road samples built even where the
+    prediction does not need them (stationary evaluation): the rig replays them."""
+    from suspension_sim.optimize.evaluate import PopulationEvaluator, RoadSet
+
+    ev = PopulationEvaluator(p2)
+    if ev.roads is None:
+        ev.roads = RoadSet(p2, vehicle)
+    return ev
+
+
+def _per_run(checks, predicted, rig_m) -> dict:
+    """Predicted and rig per-run values of every measured metric (for ``verify.json``)."""
+    return {
+        c.metric: {
+            "predicted": predicted.get(c.metric + "@runs", np.full((1, 0), np.nan))[0].tolist(),
+            "rig": rig_m[c.metric + "@runs"][0].tolist(),
+        }
+        for c in checks
+        if c.rig is not None and c.metric + "@runs" in predicted
+    }
 
 
 def verify_design(
@@ -369,188 +418,49 @@ def verify_design(
     RuntimeError
         A rig run failed (with the tail of its log).
     """
-    from suspension_sim.bag.reader import read_bag
-    from suspension_sim.model.kernel_batch import N_STATS, BatchResult, batch_simulate
-    from suspension_sim.model.kernel_params import pack_vehicles
-    from suspension_sim.optimize.evaluate import (
-        PopulationEvaluator,
-        RoadSet,
-        closed_loop_batch,
-        stats_from_columns,
-    )
-
-    if not (isinstance(k, (int, float)) and math.isfinite(k) and k > 0):
-        raise ValueError(f"verify '--k': {k!r} is not allowed (must be > 0)")
-    if problem.bags:
-        raise ValueError(
-            f"verify 'excitation.bags': {[b.path for b in problem.bags]} is not allowed (the "
-            "rig replays the ISO road samples; score a bag's own run with 'ridelab score', or "
-            "drop the bags with --set excitation.bags=[])"
-        )
-    if problem.roads is None:
-        raise ValueError("verify 'excitation.roads': missing (the rig replays ISO road samples)")
-    n_cases = len(problem.roads.classes) * len(problem.roads.speeds_mps) * problem.roads.samples
-    if problem.roads.samples < 2:
-        raise ValueError(
-            f"verify 'excitation.roads.samples': {problem.roads.samples} is not allowed (must be "
-            ">= 2: the Monte Carlo error needs at least two road samples)"
-        )
     out = Path(out_dir)
-    if (out / "rig").exists():
-        raise ValueError(
-            f"verify '--out': {str(out)!r} holds a previous verification (choose a new folder)"
-        )
+    _check_verify_arguments(problem, k, out)
+    n_cases = len(problem.roads.classes) * len(problem.roads.speeds_mps) * problem.roads.samples
     t0 = time.perf_counter()
     p2, x, spec = design_problem(problem, design, controller)
     vehicle = design_vehicle(p2, x)
-    ev = PopulationEvaluator(p2)
-    roads = ev.roads if ev.roads is not None else RoadSet(p2, vehicle)
-    if ev.roads is None:  # stationary prediction: the roads are built for the rig only
-        ev.roads = roads
-    rz, rv, dt, k0 = roads.groups[0]
-    cases = roads.iso_cases
+    ev = _evaluator_with_roads(p2, vehicle)
+    _, _, dt, k0 = ev.roads.groups[0]
+    cases = ev.roads.iso_cases
     assert len(cases) == n_cases
     n = cases[0]["n_steps"]
     need_aw = "aw_mps2" in ev.needed
 
     # prediction: the optimiser's evaluation of this design
     predicted = ev.metrics(x[None], runs=True)
-    # the prediction's per-run statistics: batch kernel (passive) or the optimiser's closed
-    # loop (controller, below)
-    if p2.controller is None:
-        batch = batch_simulate(pack_vehicles([vehicle]), rz, rv, dt, k_start=k0, on_diverge="nan")
-    else:
-        batch = None
     # what the rig should publish, computed offline (the sim node's VehicleState convention)
-    off_stats = np.zeros((1, len(cases), N_STATS))
-    off_az = np.zeros((1, len(cases), n - k0)) if need_aw else None
-    for i, case in enumerate(cases):
-        c = state_columns_offline(
-            vehicle, spec, case["heights_m"], case["dx_m"], case["speed_mps"], dt, n
-        )
-        off_stats[0, i] = stats_from_columns(c, vehicle, k0, n)
-        if need_aw:
-            off_az[0, i] = (c["az"] if vehicle.model == "quarter" else c["heave_acc"])[k0:n]
-    ft = np.array([vehicle.static.tyre_force_n])
-    offline = BatchResult(off_stats, np.full((1, len(cases)), -1), n - k0, ft, off_az)
-    if p2.controller is not None:  # the prediction's own runs (commands of step k)
-        speeds = [c["speed_mps"] for c in cases]
-        batch = closed_loop_batch(p2, x[None], [vehicle], rz, rv, dt, k0, speeds, need_aw)
+    offline = offline_runs(vehicle, spec, cases, dt, k0, n, need_aw)
+    batch = _predicted_runs(p2, x, vehicle, ev.roads, need_aw)
 
     # the rig, once per road sample
-    (out / "roads").mkdir(parents=True, exist_ok=True)
-    (out / "rig").mkdir(parents=True)
-    vehicle_file = out / "design.yaml"
-    import yaml
-
-    vdata = p2.vehicle_data | {"name": f"{p2.vehicle_data['name']}-verify"}
-    vehicle_file.write_text(
-        f"# ridelab verify: the design {design!r} as the rig runs it\n"
-        + yaml.safe_dump(dict(vdata), sort_keys=False)
+    vehicle_file = prepare_out_dir(out, p2, design)
+    acc = RunStats(vehicle, len(cases), k0, n, need_aw)
+    rig_opts = {"domain_id": domain_id, "startup_timeout_s": startup_timeout_s}
+    runs, identical = run_rig_cases(
+        out, vehicle_file, spec, cases, acc, dt_s=dt, progress=progress, **rig_opts
     )
-    stats = np.zeros((1, len(cases), N_STATS))
-    az = np.zeros((1, len(cases), n - k0)) if need_aw else None
-    runs, identical = [], True
-    for i, case in enumerate(cases):
-        name = f"{i:03d}_{_safe(case['label'])}"
-        csv = write_profile_csv(out / "roads" / f"{name}.csv", case["heights_m"], case["dx_m"])
-        bag = out / "rig" / name
-        argv = [
-            "--vehicle", str(vehicle_file), "--road", f"csv:{csv}",
-            "--speed", repr(case["speed_mps"]), "--duration", repr(n * case["dt_s"]),
-            "--dt", repr(case["dt_s"]), "--controller", spec, "--mode", "lockstep",
-            "--startup-timeout", repr(float(startup_timeout_s)), "--out", str(bag), "--quiet",
-        ]  # fmt: skip
-        if domain_id is not None:
-            argv += ["--domain-id", str(int(domain_id))]
-        log = out / "rig" / f"{name}.log"
-        t1 = time.perf_counter()
-        code = _run_rig(argv, log)
-        wall = time.perf_counter() - t1
-        if code != 0:
-            tail = "\n".join(log.read_text().splitlines()[-15:])
-            raise RuntimeError(
-                f"verify: the rig run of road {case['label']} exited with code {code} "
-                f"(log {log}):\n{tail}"
-            )
-        rec = read_bag(bag)
-        cols = rec.columns
-        if cols["t"].size < n or not np.allclose(cols["t"][:n], np.arange(n) * dt, atol=1e-9):
-            raise RuntimeError(
-                f"verify: bag {bag} holds {cols['t'].size} states (needs steps 0 .. {n - 1} "
-                f"at dt = {dt:g} s)"
-            )
-        road = rec.road
-        m = road.left_m.size
-        same = (
-            road.start_index == 0
-            and road.dx_m == case["dx_m"]
-            and np.array_equal(road.left_m, case["heights_m"][:m])
-        )
-        identical &= bool(same)
-        stats[0, i] = stats_from_columns(cols, vehicle, k0, n)
-        if need_aw:
-            a = cols["az"] if vehicle.model == "quarter" else cols["heave_acc"]
-            az[0, i] = a[k0:n]
-        runs.append(
-            {"road": case["label"], "bag": str(bag), "wall_s": wall, "road_identical": same}
-        )
-        if progress is not None:
-            progress(f"rig run {i + 1}/{len(cases)} ({case['label']}): {wall:.1f} s wall")
-    rig = BatchResult(stats, np.full((1, len(cases)), -1), n - k0, ft, az)
+    rig = acc.result()
     rig_m = ev.aggregate([rig], [vehicle], runs=True)
     off_m = ev.aggregate([offline], [vehicle], runs=True)
 
-    def max_rel(a, b):
-        a, b = np.asarray(a, float), np.asarray(b, float)
-        scale = np.maximum(np.abs(a), np.abs(b))
-        ok = scale > 0
-        return float(np.max(np.abs(a - b)[ok] / scale[ok])) if ok.any() else 0.0
-
-    rig_vs_offline = max_rel(rig.stats, offline.stats)
-    ref = batch
-    rig_vs_pred = max_rel(rig.stats, ref.stats) if p2.evaluation == "time" else None
-
-    roles = [(o.metric, "objective") for o in p2.objectives]
-    roles += [(c.metric, "constraint") for c in p2.constraints]
-    checks, seen = [], set()
-    for metric, role in roles:
-        if metric in seen:
-            continue
-        seen.add(metric)
-        pred = float(predicted[metric][0])
-        if metric in MODEL_METRICS or metric + "@runs" not in rig_m:
-            checks.append(MetricCheck(metric, role, pred, None, None, None, k))
-            continue
-        if p2.evaluation == "time":  # the prediction's own Monte Carlo error
-            se = monte_carlo_se(metric, pred, predicted[metric + "@runs"][0])
-        else:  # exact prediction: the rig's runs carry the sampling error
-            se = monte_carlo_se(metric, float(rig_m[metric][0]), rig_m[metric + "@runs"][0])
-        checks.append(
-            MetricCheck(metric, role, pred, float(rig_m[metric][0]), float(off_m[metric][0]), se, k)
-        )
-    per_run = {
-        c.metric: {
-            "predicted": predicted.get(c.metric + "@runs", np.full((1, 0), np.nan))[0].tolist(),
-            "rig": rig_m[c.metric + "@runs"][0].tolist(),
-        }
-        for c in checks
-        if c.rig is not None and c.metric + "@runs" in predicted
-    }
+    checks = _metric_checks(p2, predicted, rig_m, off_m, k)
     report = VerifyReport(
-        design=str(design),
-        evaluation=p2.evaluation,
-        k=float(k),
-        checks=checks,
-        runs=runs,
-        rig_vs_offline_max_rel=rig_vs_offline,
-        rig_vs_prediction_max_rel=rig_vs_pred,
-        roads_identical=identical,
-        wall_s=time.perf_counter() - t0,
-        per_run=per_run,
+        str(design),
+        p2.evaluation,
+        float(k),
+        checks,
+        runs,
+        _max_rel(rig.stats, offline.stats),
+        _max_rel(rig.stats, batch.stats) if p2.evaluation == "time" else None,
+        identical,
+        time.perf_counter() - t0,
+        _per_run(checks, predicted, rig_m),
     )
-    import json
-
     (out / "verify.json").write_text(json.dumps(report.to_dict(), indent=1, default=float) + "\n")
     return report
 
@@ -561,5 +471,4 @@ __all__ = [
     "design_problem",
     "monte_carlo_se",
     "verify_design",
-    "write_profile_csv",
 ]
