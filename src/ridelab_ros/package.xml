@@ -3,7 +3,7 @@
 <package format="3">
   <name>ridelab_ros</name>
   <version>0.1.0</version>
-  <description>Node support shared by every ridelab node: the rig's topic names and QoS in one table, parameters declared from tables with descriptors and ranges, the fixed-layout CDR codec, the wait-set spinner and the node life cycle (SIGINT/SIGTERM, bad parameters exit 2).</description>
+  <description>Node support shared by every ridelab node: the rig's topic names and QoS in one table, parameters declared from tables with descriptors and ranges, the fixed-layout CDR codec, the wait-set spinner, the node life cycle (SIGINT/SIGTERM, bad parameters exit 2), sim-time stamps and realtime sleeps.</description>
   <maintainer email="ridelab@example.org">ridelab</maintainer>
   <license>Apache-2.0</license>
 

@@ -16,6 +16,8 @@ taken from the template); that is what the rig's per-step messages are.
 
 from __future__ import annotations
 
+import struct
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -36,6 +38,12 @@ _PRIMITIVES = {
     "boolean": "<u1",
     "char": "<u1",
 }
+
+#: ``struct`` format character of each numpy (kind, itemsize) the codec reads.
+_STRUCT_CODES = {
+    ("f", 8): "d", ("f", 4): "f", ("i", 8): "q", ("u", 8): "Q", ("i", 4): "i", ("u", 4): "I",
+    ("i", 2): "h", ("u", 2): "H", ("i", 1): "b", ("u", 1): "B", ("b", 1): "?",
+}  # fmt: skip
 
 
 def _probe_values(dtype: np.dtype) -> tuple[Any, Any]:
@@ -243,6 +251,15 @@ class FixedLayoutCodec:
                 return False
         n = int.from_bytes(data[self._tail_offset : self._tail_offset + 4], "little")
         return self._tail_offset + 4 + n <= len(data) <= self._tail_offset + 4 + n + 8
+
+    def unpacker(self, path: str, count: int | None = None) -> Callable[[bytes], tuple]:
+        """``data -> tuple`` of the first ``count`` values (default: all) of field ``path`` in
+        CDR bytes of this layout: one ``struct.unpack_from`` at the field's offset, no numpy
+        objects (the per-step reads of a node)."""
+        off, dt, n = self.fields[path]
+        n = n if count is None else int(count)
+        unpack = struct.Struct(f"<{n}{_STRUCT_CODES[dt.kind, dt.itemsize]}").unpack_from
+        return lambda data: unpack(data, off)
 
     def view(self, data: bytes, path: str) -> np.ndarray:
         """Read-only view of one field of a received CDR buffer."""

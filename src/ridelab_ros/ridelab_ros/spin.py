@@ -21,8 +21,10 @@ class RawSpinner:
     Parameters
     ----------
     node : rclpy.node.Node
-    executor : rclpy.executors.Executor
+    executor : rclpy.executors.Executor or None
         Holds ``node``; serviced (timers, parameter services) every ``service_period_s``.
+        None for a node that takes every message itself (:meth:`wait`, :meth:`take`): an
+        executor would take them first.
     service_period_s : float
         Longest wait per round and period of the executor's service, s.
     subscriptions : callable, optional
@@ -81,12 +83,33 @@ class RawSpinner:
                 else:
                     callback(r[0])
                 taken += 1
+        self.service()
+        return taken
+
+    def service(self) -> None:
+        """Run the executor's ready callbacks when ``service_period_s`` has passed."""
         now = time.monotonic()
-        if now - self._last_service >= self.period_s:
+        if self.executor is not None and now - self._last_service >= self.period_s:
             self._last_service = now
             for _ in range(self._service_callbacks):
                 self.executor.spin_once(timeout_sec=0.0)
-        return taken
+
+    def wait(self, timeout_s: float, subscriptions: Iterable[Any]) -> None:
+        """Wait until one of ``subscriptions`` holds a message, at most ``timeout_s``, without
+        taking it (a node whose loop takes its own messages, :meth:`take`)."""
+        ws = self.ws
+        ws.clear_entities()
+        for sub in subscriptions:
+            ws.add_subscription(sub.handle)
+        ws.wait(max(0, int(timeout_s * 1e9)))
+
+    @staticmethod
+    def take(sub: Any) -> Any:
+        """The oldest queued message of ``sub`` (``bytes`` of a raw subscription), or None."""
+        handle = sub.handle
+        with handle:
+            r = handle.take_message(sub.msg_type, sub.raw)
+        return None if r is None else r[0]
 
     def spin(self, stop: Any = None) -> None:
         """Spin until the node's context is shut down or ``stop`` (an Event) is set."""

@@ -14,6 +14,7 @@ import json
 from pathlib import Path
 
 import numpy as np
+from ridelab_ros.clock import sim_stamp
 
 from suspension_sim.model.state_fields import BODY_FIELDS, CORNER_FIELDS
 
@@ -28,10 +29,7 @@ SEGMENT_SAMPLES = 1000
 
 
 def _stamp(codec, prefix: str, t_s: float) -> None:
-    sec = int(np.floor(t_s))
-    nsec = int(round((t_s - sec) * 1e9))
-    if nsec >= 1_000_000_000:
-        sec, nsec = sec + 1, nsec - 1_000_000_000
+    sec, nsec = sim_stamp(t_s)
     codec[prefix + ".sec"][0] = sec
     codec[prefix + ".nanosec"][0] = nsec
 

@@ -1,55 +1,10 @@
-"""Pieces of the sim node that need no node state: the ring buffer of the realtime statistics,
-the ``DamperCommand`` byte reader, absolute sleeps and realtime scheduling of the loop thread.
-(What every node shares is in ``ridelab_ros``.)"""
+"""Realtime loops of a node: absolute sleeps to a deadline and realtime scheduling of the
+loop thread (Linux; both fall back to what any POSIX system has)."""
 
 from __future__ import annotations
 
 import os
-import struct
 import time
-
-import numpy as np
-
-
-class Ring:
-    """The last ``size`` floats appended (a preallocated ring buffer, no list growth)."""
-
-    __slots__ = ("buf", "n", "size")
-
-    def __init__(self, size: int) -> None:
-        self.buf = np.zeros(size)
-        self.size = size
-        self.n = 0
-
-    def append(self, value: float) -> None:
-        self.buf[self.n % self.size] = value
-        self.n += 1
-
-    def __len__(self) -> int:
-        return min(self.n, self.size)
-
-    def values(self) -> np.ndarray:
-        return self.buf[: len(self)]
-
-
-def command_unpacker(codec, n_corners: int):
-    """A function ``bytes -> (state_step, mode, coefficients, forces)`` for ``DamperCommand``
-    CDR bytes of the codec's layout, reading the fields at the codec's offsets."""
-    f = codec.fields
-    step_off, mode_off = f["state_step"][0], f["mode"][0]
-    coef_off, force_off = f["coefficient_nspm"][0], f["force_n"][0]
-    u64 = struct.Struct("<Q").unpack_from
-    floats = struct.Struct(f"<{n_corners}d").unpack_from
-
-    def unpack(data: bytes) -> tuple:
-        return (
-            u64(data, step_off)[0],
-            data[mode_off],
-            floats(data, coef_off),
-            floats(data, force_off),
-        )
-
-    return unpack
 
 
 def abs_sleeper():
