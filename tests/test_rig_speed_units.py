@@ -13,7 +13,8 @@ import pytest
 from rclpy.serialization import serialize_message
 from ridelab_ros.codec import FixedLayoutCodec
 from suspension_sim.control.gate import validate_command
-from suspension_sim.nodes.sim_support import Ring, command_unpacker
+from suspension_sim.nodes.sim import command_unpacker
+from suspension_sim.nodes.sim_report import Ring
 from suspension_sim.rig.launcher import NodeSpec, _child_setup, split_cpus
 
 from suspension_interfaces.msg import DamperCommand

@@ -24,19 +24,18 @@ Modes
 
 Hardware-in-the-loop (docs/hil.md)
 ----------------------------------
-Every command goes through the command gate (:mod:`suspension_sim.control.gate`, the same
-as the offline closed loop with faults): validation (NaN, inf, negative, above the corner's
-``c_max``, a mode outside ``accepted_modes``), the watchdog (lockstep: the command timeout, and
-with ``watchdog_timeout_s`` > 0 simulated time without a valid command; realtime: wall time),
-the fail-safe ``failsafe_coef_nspm`` and, in lockstep, the deterministic faults
-``command_delay_s`` (the command answering state ``k`` acts over step ``k + ceil(delay / dt)``)
-and ``command_drop_probability``. The gate's changes are reported on ``/diagnostics``
-(``sim_node: damper command watchdog``, ERROR with the reason, OK when commands are valid
-again). With ``sensors`` the node publishes ``/vehicle/sensors``
-(:mod:`suspension_sim.model.sensors`).
+Every command goes through the command gate (:mod:`suspension_sim.control.gate`, the same as
+the offline closed loop with faults: validation, watchdog, fail-safe, lockstep latency and
+drop); its changes are reported on ``/diagnostics``. With ``sensors`` the node publishes
+``/vehicle/sensors`` (:mod:`suspension_sim.model.sensors`).
 
+Topics and QoS come from :mod:`ridelab_ros.topics`, the life cycle from
+:func:`ridelab_ros.lifecycle.run_node` (SIGINT/SIGTERM end the loop: exit 130 before the
+last step, after the bag has every message), the waits from :class:`ridelab_ros.spin.RawSpinner`.
 Messages of the per-step topics are published as raw CDR through
-:class:`ridelab_ros.codec.FixedLayoutCodec` (same bytes as rclpy's).
+:class:`ridelab_ros.codec.FixedLayoutCodec` (same bytes as rclpy's), stamped by
+:func:`ridelab_ros.clock.sim_stamp`; ``/rig/status`` and ``/diagnostics`` are made by
+:mod:`suspension_sim.nodes.sim_report`.
 """
 
 from __future__ import annotations
@@ -47,14 +46,12 @@ import sys
 import time
 
 import numpy as np
+from ridelab_ros.clock import sim_stamp
 from ridelab_ros.params import Param, declare_parameters
 from ridelab_ros.ranges import descriptor_bounds
-
-from suspension_sim.nodes.sim_support import Ring, abs_sleeper, command_unpacker, set_rt_priority
+from ridelab_ros.realtime import abs_sleeper, set_rt_priority
 
 MODES = ("lockstep", "realtime", "free")
-#: Periods and command round trips kept for the realtime statistics of ``/rig/status``.
-STATS_WINDOW = 5000
 #: Wall time the sim node waits, at the end, for every subscriber (the recorder) to
 #: acknowledge every message before it leaves the graph, s.
 ACK_TIMEOUT_S = 10.0
@@ -68,7 +65,7 @@ SPIN_S = 100e-6
 #: Longest wait for the subscribers of /clock, /rig/status and /diagnostics the graph shows
 #: to match once the state and command topics are connected, s.
 CLOCK_MATCH_S = 5.0
-EXIT_BAD_PARAMETER = 2
+EXIT_INTERRUPTED = 130
 EXIT_NO_ROAD = 3
 EXIT_DIVERGED = 4
 EXIT_NO_GRAPH = 5
@@ -88,77 +85,39 @@ PARAMETERS = (
     Param("dt_s", 1e-3, "integration step, s", *_b("dt_s")),
     Param("mode", "lockstep", "rig mode", choices=MODES),
     Param("controller", "passive", "control law spec run in-process in free mode"),
-    Param(
-        "command_timeout_s", 1.0,
-        "lockstep: wall time to wait for the command answering a state before the fail-safe",
-        *_b("command_timeout_s"),
-    ),
-    Param(
-        "road_timeout_s", 10.0, "wall time to wait for missing road before failing", 0.01, 3600.0
-    ),
-    Param(
-        "startup_timeout_s", 30.0, "wall time to wait for the graph to connect",
-        *_b("startup_timeout_s"),
-    ),
-    Param(
-        "wait_subscribers", 1,
-        "subscribers of /vehicle/state to wait for before step 0 (controller, recorder)",
-        *_b("wait_subscribers"),
-    ),
-    Param(
-        "failsafe_coef_nspm", -1.0,
-        "fail-safe damper coefficient, N s/m (< 0: the passive damper law)",
-        *_b("failsafe_coef_nspm"),
-    ),
+    Param("command_timeout_s", 1.0, "lockstep: wall time to wait for the command answering a "
+          "state before the fail-safe", *_b("command_timeout_s")),
+    Param("road_timeout_s", 10.0, "wall time to wait for missing road before failing",
+          0.01, 3600.0),
+    Param("startup_timeout_s", 30.0, "wall time to wait for the graph to connect",
+          *_b("startup_timeout_s")),
+    Param("wait_subscribers", 1, "subscribers of /vehicle/state to wait for before step 0 "
+          "(controller, recorder)", *_b("wait_subscribers")),
+    Param("failsafe_coef_nspm", -1.0, "fail-safe damper coefficient, N s/m (< 0: the passive "
+          "damper law)", *_b("failsafe_coef_nspm")),
     Param("status_period_s", 0.1, "wall-clock period of /rig/status", 0.001, 60.0),
     Param("seed", -1, "road seed (for the record)", *_b("seed")),
-    Param(
-        "clock_every_n", 1,
-        "publish /clock every n-th step (1: every step; 10 at 1 kHz: a 100 Hz sim clock)",
-        1, 100000,
-    ),
-    Param(
-        "rt_priority", 0,
-        "realtime mode: SCHED_FIFO priority of the loop thread (0: normal scheduling; "
-        "needs CAP_SYS_NICE, else a warning and normal scheduling)",
-        0, 99,
-    ),
-    Param(
-        "settle_s", 0.5, "wall time to let discovery settle after the graph is connected, s",
-        0.0, 60.0,
-    ),
-    Param(
-        "watchdog_timeout_s", 0.0,
-        "time without a valid command before the fail-safe, s (lockstep: simulated time, "
-        "0: command_timeout_s only; realtime: wall time, 0: 20 dt)",
-        *_b("watchdog_timeout_s"),
-    ),
-    Param(
-        "accepted_modes", "passive,coefficient,force",
-        "command modes the damper accepts (comma separated); others are rejected",
-    ),
-    Param(
-        "control_period_steps", 1,
-        "lockstep: a command answers every n-th state (a controller or sensor at 1/(n dt))",
-        1, 100000,
-    ),
-    Param(
-        "command_delay_s", 0.0,
-        "lockstep fault: the command answering state k is applied from step "
-        "k + ceil(delay / dt), s",
-        *_b("command_latency_s"),
-    ),
-    Param(
-        "command_drop_probability", 0.0,
-        "lockstep fault: probability that a command is lost (the damper holds its last one)",
-        *_b("drop_probability"),
-    ),
+    Param("clock_every_n", 1, "publish /clock every n-th step (1: every step; 10 at 1 kHz: a "
+          "100 Hz sim clock)", 1, 100000),
+    Param("rt_priority", 0, "realtime mode: SCHED_FIFO priority of the loop thread (0: normal "
+          "scheduling; needs CAP_SYS_NICE, else a warning and normal scheduling)", 0, 99),
+    Param("settle_s", 0.5, "wall time to let discovery settle after the graph is connected, s",
+          0.0, 60.0),
+    Param("watchdog_timeout_s", 0.0, "time without a valid command before the fail-safe, s "
+          "(lockstep: simulated time, 0: command_timeout_s only; realtime: wall time, 0: 20 dt)",
+          *_b("watchdog_timeout_s")),
+    Param("accepted_modes", "passive,coefficient,force",
+          "command modes the damper accepts (comma separated); others are rejected"),
+    Param("control_period_steps", 1, "lockstep: a command answers every n-th state (a "
+          "controller or sensor at 1/(n dt))", 1, 100000),
+    Param("command_delay_s", 0.0, "lockstep fault: the command answering state k is applied "
+          "from step k + ceil(delay / dt), s", *_b("command_latency_s")),
+    Param("command_drop_probability", 0.0, "lockstep fault: probability that a command is lost "
+          "(the damper holds its last one)", *_b("drop_probability")),
     Param("fault_seed", 0, "seed of the lockstep fault draws", *_b("fault_seed")),
     Param("sensors", False, "publish /vehicle/sensors (the sensor model, sensors.py)"),
-    Param(
-        "sensor_spec", "",
-        "sensor model key=value,... (see suspension_sim.model.sensors.parse_sensor_spec)",
-    ),
+    Param("sensor_spec", "", "sensor model key=value,... (see "
+          "suspension_sim.model.sensors.parse_sensor_spec)"),
 )  # fmt: skip
 
 
@@ -168,12 +127,33 @@ class SimNodeError(RuntimeError):
         self.code = code
 
 
+class Stopped(Exception):
+    """SIGINT or SIGTERM arrived (the stop event of :func:`ridelab_ros.lifecycle.run_node`)."""
+
+
+def command_unpacker(codec, n_corners: int):
+    """A function ``bytes -> (state_step, mode, coefficients, forces)`` for ``DamperCommand``
+    CDR bytes of the codec's layout (tuples of ``n_corners`` floats)."""
+    step = codec.unpacker("state_step")
+    coef = codec.unpacker("coefficient_nspm", n_corners)
+    force = codec.unpacker("force_n", n_corners)
+    mode_off = codec.fields["mode"][0]
+    return lambda data: (step(data)[0], data[mode_off], coef(data), force(data))
+
+
 class SimNode:
-    """Parameters, topics and the loop of the sim node (see module docstring)."""
+    """Parameters, topics and the loop of the sim node (see module docstring).
+
+    Raises
+    ------
+    ValueError
+        A parameter is refused (``run_node`` turns it into exit code 2).
+    """
 
     def __init__(self, node) -> None:
         self.node = node
-        p = self._declare_parameters(node)
+        self.stop = None  # the stop event, set by run()
+        p = self.p = declare_parameters(node, PARAMETERS)
         self.core = self._make_core(p)
         self.gate = self._make_gate(p)
         self.n_steps = (
@@ -186,20 +166,9 @@ class SimNode:
         nc = self.core.n_corners
         self.free_coef = np.zeros(nc)
         self.free_force = np.zeros(nc)
-        # realtime statistics: the last STATS_WINDOW periods and round trips (ring buffers)
-        self.periods = Ring(STATS_WINDOW)
-        self.latencies = Ring(STATS_WINDOW)
-        self.overruns = 0
-        self._last_status = 0.0
-        self._last_diag = 0.0
 
-    def _declare_parameters(self, node) -> dict:
-        """Declare :data:`PARAMETERS` (read-only, with descriptors); returns their values."""
-        try:
-            self.p = declare_parameters(node, PARAMETERS)
-        except ValueError as exc:
-            raise SimNodeError(str(exc), EXIT_BAD_PARAMETER) from exc
-        return self.p
+    def destroy_node(self) -> None:
+        self.node.destroy_node()
 
     def _make_core(self, p: dict):
         from suspension_sim.model.sim_core import SimCore
@@ -212,7 +181,7 @@ class SimNode:
                 controller=p["controller"] if p["mode"] == "free" else None,
             )
         except ValueError as exc:
-            raise SimNodeError(f"parameter error: {exc}", EXIT_BAD_PARAMETER) from exc
+            raise ValueError(f"parameter error: {exc}") from exc
 
     def _make_gate(self, p: dict):
         """The command gate (:mod:`suspension_sim.control.gate`) of the node's parameters."""
@@ -232,74 +201,77 @@ class SimNode:
                 realtime=p["mode"] == "realtime",
             )
         except ValueError as exc:
-            raise SimNodeError(f"parameter error: {exc}", EXIT_BAD_PARAMETER) from exc
-        return CommandGate(config, on_change=lambda k: self._publish_diagnostics(k, force=True))
+            raise ValueError(f"parameter error: {exc}") from exc
+        return CommandGate(config, on_change=lambda k: self.report.diagnostics(k, force=True))
 
     def _create_topics(self, p: dict) -> None:
-        """Publishers, subscriptions, codecs and wait sets of the node's topics."""
+        """Publishers, subscriptions, codecs and the spinner of the node's topics
+        (:mod:`ridelab_ros.topics`)."""
         from diagnostic_msgs.msg import DiagnosticArray
-        from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
-        from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
         from ridelab_ros.codec import FixedLayoutCodec
+        from ridelab_ros.spin import RawSpinner
+        from ridelab_ros.topics import CLOCK, COMMAND, DIAGNOSTICS, SEGMENTS, STATE, STATUS
+        from ridelab_ros.topics import qos_profile as qos
         from rosgraph_msgs.msg import Clock
 
         from suspension_interfaces.msg import DamperCommand, RigStatus, RoadSegment, VehicleState
+        from suspension_sim.nodes.sim_report import SimReport
         from suspension_sim.road.buffer import RoadBuffer
 
         node = self.node
-        reliable = ReliabilityPolicy.RELIABLE
-        state_qos = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=reliable)
-        cmd_qos = QoSProfile(depth=10, history=HistoryPolicy.KEEP_LAST, reliability=reliable)
-        seg_qos = QoSProfile(
-            depth=1000,
-            history=HistoryPolicy.KEEP_LAST,
-            reliability=reliable,
-            durability=DurabilityPolicy.TRANSIENT_LOCAL,
-        )
-        self.pub_state = node.create_publisher(VehicleState, "/vehicle/state", state_qos)
-        # keep all, like the state: a lagging subscriber (the recorder) must not be overtaken
-        self.pub_clock = node.create_publisher(Clock, "/clock", state_qos)
-        self.pub_status = node.create_publisher(RigStatus, "/rig/status", QoSProfile(depth=100))
+        self.pub_state = node.create_publisher(VehicleState, STATE.name, qos(STATE.publisher))
+        self.pub_clock = node.create_publisher(Clock, CLOCK.name, qos(CLOCK.publisher))
+        self.pub_status = node.create_publisher(RigStatus, STATUS.name, qos(STATUS.publisher))
         self.pub_diag = node.create_publisher(
-            DiagnosticArray, "/diagnostics", QoSProfile(depth=100, reliability=reliable)
+            DiagnosticArray, DIAGNOSTICS.name, qos(DIAGNOSTICS.publisher)
         )
+        self.report = SimReport(p, self.gate, self.pub_status, self.pub_diag)
         self.sensor_model = None
         if p["sensors"]:
-            from suspension_interfaces.msg import VehicleSensors
-            from suspension_sim.model.sensors import SensorModel, parse_sensor_spec
-
-            try:
-                cfg = parse_sensor_spec(p["sensor_spec"])
-                self.sensor_model = SensorModel(cfg, self.core.n_corners, p["dt_s"])
-            except ValueError as exc:
-                raise SimNodeError(f"parameter error: {exc}", EXIT_BAD_PARAMETER) from exc
-            self.pub_sensors = node.create_publisher(VehicleSensors, "/vehicle/sensors", state_qos)
-            self.sensor_codec = FixedLayoutCodec(VehicleSensors)
+            self._create_sensors(p)
         self.sub_cmd = node.create_subscription(
-            DamperCommand, "/damper/command", lambda m: None, cmd_qos, raw=True
+            DamperCommand, COMMAND.name, lambda m: None, qos(COMMAND.subscriber), raw=True
         )
         self.sub_seg = node.create_subscription(
-            RoadSegment, "/road/segments", lambda m: None, seg_qos
+            RoadSegment, SEGMENTS.name, lambda m: None, qos(SEGMENTS.subscriber)
         )
         self.state_codec = FixedLayoutCodec(VehicleState)
         self.core.warm_up(self.state_codec)
         self.clock_codec = FixedLayoutCodec(Clock)
         self.cmd_codec = FixedLayoutCodec(DamperCommand, DamperCommand())
         self._cmd_unpack = command_unpacker(self.cmd_codec, self.core.n_corners)
-        self.RigStatus = RigStatus
         self.road = RoadBuffer(n_tracks=2)
-        self._ws = _rclpy.WaitSet(2, 0, 0, 0, 0, 0, node.context.handle)
-        self._ws_cmd = _rclpy.WaitSet(1, 0, 0, 0, 0, 0, node.context.handle)
+        # no executor: the loops take every message themselves
+        self.spinner = RawSpinner(node, None)
+        self._inputs = (self.sub_cmd, self.sub_seg)
+        self._commands = (self.sub_cmd,)
+
+    def _create_sensors(self, p: dict) -> None:
+        """The sensor model and ``/vehicle/sensors`` (:mod:`suspension_sim.model.sensors`)."""
+        from ridelab_ros.codec import FixedLayoutCodec
+        from ridelab_ros.topics import SENSORS, qos_profile
+
+        from suspension_interfaces.msg import VehicleSensors
+        from suspension_sim.model.sensors import SensorModel, parse_sensor_spec
+
+        try:
+            cfg = parse_sensor_spec(p["sensor_spec"])
+            self.sensor_model = SensorModel(cfg, self.core.n_corners, p["dt_s"])
+        except ValueError as exc:
+            raise ValueError(f"parameter error: {exc}") from exc
+        self.pub_sensors = self.node.create_publisher(
+            VehicleSensors, SENSORS.name, qos_profile(SENSORS.publisher)
+        )
+        self.sensor_codec = FixedLayoutCodec(VehicleSensors)
 
     # -- inputs ------------------------------------------------------------------------
     def _take_segments(self) -> None:
-        sub = self.sub_seg
-        while True:
-            with sub.handle:
-                r = sub.handle.take_message(sub.msg_type, False)
-            if r is None:
-                return
-            m = r[0]
+        """Add the queued road segments to the buffer; raises :class:`Stopped` once the stop
+        event is set (every loop takes segments at least every ``SEGMENT_POLL_STEPS``)."""
+        if self.stop is not None and self.stop.is_set():
+            raise Stopped
+        take, sub = self.spinner.take, self.sub_seg
+        while (m := take(sub)) is not None:
             self.road.add(int(m.start_index), float(m.dx_m), m.heights_left_m, m.heights_right_m)
 
     def _decode_command(self, data: bytes) -> tuple:
@@ -317,15 +289,13 @@ class SimNode:
     def _take_command(self, want_step: int | None):
         """Take queued commands; return the decoded command answering ``want_step`` (or the
         newest one when ``want_step`` is None), or None (see :meth:`_decode_command`)."""
-        handle = self.sub_cmd.handle
-        msg_type = self.sub_cmd.msg_type
+        take, sub = self.spinner.take, self.sub_cmd
         found = None
         while True:
-            with handle:
-                r = handle.take_message(msg_type, True)
-            if r is None:
+            data = take(sub)
+            if data is None:
                 return found
-            cmd = self._decode_command(r[0])
+            cmd = self._decode_command(data)
             if want_step is None:
                 found = cmd
             elif cmd[0] == want_step:
@@ -335,63 +305,10 @@ class SimNode:
 
     def _wait(self, timeout_s: float, segments: bool = True) -> None:
         """Wait until a command (or, with ``segments``, a road segment) arrives, at most
-        ``timeout_s``."""
-        ws = self._ws if segments else self._ws_cmd
-        ws.clear_entities()
-        ws.add_subscription(self.sub_cmd.handle)
-        if segments:
-            ws.add_subscription(self.sub_seg.handle)
-        ws.wait(max(0, int(timeout_s * 1e9)))
-
-    def _publish_diagnostics(self, k: int, force: bool = False) -> None:
-        """``/diagnostics``: the damper command watchdog and the fault injection, one array."""
-        now = time.monotonic()
-        if not force and now - self._last_diag < self.p["status_period_s"]:
-            return
-        self._last_diag = now
-        from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-
-        def kv(key, value):
-            return KeyValue(key=key, value=str(value))
-
-        g = self.gate
-        t = max(k, 0) * self.p["dt_s"]
-        arr = DiagnosticArray()
-        arr.header.stamp.sec = int(math.floor(t))
-        arr.header.stamp.nanosec = int(round((t - math.floor(t)) * 1e9)) % 1_000_000_000
-        wd = DiagnosticStatus(name="sim_node: damper command watchdog", hardware_id="rig")
-        if g.failsafe:
-            wd.level = bytes([2])
-            wd.message = f"fail-safe: {g.reason}"
-        else:
-            wd.level = bytes([0])
-            wd.message = "commands valid"
-        wd.values = [
-            kv("step", k),
-            kv("sim_time_s", f"{t:.6f}"),
-            kv("failsafe_active", g.failsafe),
-            kv("failsafe_coef_nspm", self.p["failsafe_coef_nspm"]),
-            kv("watchdog_timeout_s", g.config.watchdog_s),
-            kv("watchdog_trips", g.watchdog_trips),
-            kv("missed_commands", g.missing),
-            kv("rejected_commands", g.rejected),
-            kv("late_commands", g.late),
-            kv("last_rejection", g.last_rejection),
-        ]
-        faults = DiagnosticStatus(name="sim_node: lockstep faults", hardware_id="rig")
-        faults.level = bytes([0])
-        d = g.config.delay_steps
-        faults.message = f"delay {d} steps, drop p={self.p['command_drop_probability']:g}"
-        faults.values = [
-            kv("command_delay_s", self.p["command_delay_s"]),
-            kv("command_delay_steps", d),
-            kv("command_drop_probability", self.p["command_drop_probability"]),
-            kv("fault_seed", self.p["fault_seed"]),
-            kv("dropped_commands", g.dropped),
-            kv("control_period_steps", self.p["control_period_steps"]),
-        ]
-        arr.status = [wd, faults] if self.p["mode"] == "lockstep" else [wd]
-        self.pub_diag.publish(arr)
+        ``timeout_s``; raises :class:`Stopped` once the stop event is set."""
+        if self.stop is not None and self.stop.is_set():
+            raise Stopped
+        self.spinner.wait(timeout_s, self._inputs if segments else self._commands)
 
     # -- road ----------------------------------------------------------------------------
     def _ensure_road(self, k: int) -> None:
@@ -419,10 +336,7 @@ class SimNode:
         c = self.state_codec
         self.core.write_state(c, self.road)
         t = k * self.p["dt_s"]
-        sec = int(math.floor(t))
-        nsec = int(round((t - sec) * 1e9))
-        if nsec >= 1_000_000_000:
-            sec, nsec = sec + 1, nsec - 1_000_000_000
+        sec, nsec = sim_stamp(t)
         c["header.stamp.sec"][0] = sec
         c["header.stamp.nanosec"][0] = nsec
         self.pub_state.publish(c.to_bytes())
@@ -446,39 +360,10 @@ class SimNode:
             sc["wheel_acc_mps2"][:] = sm.out[2]
             self.pub_sensors.publish(sc.to_bytes())
 
-    def _publish_status(self, k: int, message: str = "", force: bool = False) -> None:
-        now = time.monotonic()
-        if not force and now - self._last_status < self.p["status_period_s"]:
-            return
-        self._last_status = now
-        s = self.RigStatus()
-        s.header.stamp.sec = int(k * self.p["dt_s"])
-        s.mode = self.p["mode"]
-        s.step = k
-        s.sim_time_s = k * self.p["dt_s"]
-        s.dt_s = self.p["dt_s"]
-        if len(self.periods):
-            per = self.periods.values()
-            s.period_p50_s, s.period_p99_s = (float(v) for v in np.percentile(per, (50, 99)))
-            s.overrun_fraction = float(np.count_nonzero(per > 1.5 * self.p["dt_s"]) / per.size)
-        s.overruns = self.overruns
-        if len(self.latencies):
-            lat = self.latencies.values()
-            s.latency_p50_s, s.latency_p99_s = (float(v) for v in np.percentile(lat, (50, 99)))
-        g = self.gate
-        s.missed_commands = g.missing
-        s.rejected_commands = g.rejected
-        s.failsafe_active = g.failsafe
-        if g.failsafe:
-            message = (message + "; " if message else "") + f"fail-safe: {g.reason}"
-        s.message = message
-        self.pub_status.publish(s)
-        self._publish_diagnostics(k, force=force)
-        if not gc.isenabled():
-            gc.collect(0)
-
     # -- graph ---------------------------------------------------------------------------
     def _wait_for_graph(self) -> None:
+        from ridelab_ros.graph import all_matched
+
         need_cmd = self.p["mode"] in ("lockstep", "realtime")
         deadline = time.monotonic() + self.p["startup_timeout_s"]
         connected_since = None  # when all but the other-topic matches were there
@@ -496,15 +381,10 @@ class SimNode:
                 or self.pub_sensors.get_subscription_count() >= 1
             )
             # every /clock, /rig/status, /diagnostics and /vehicle/sensors subscriber the
-            # graph knows of (the recorder) has matched our writer: under load discovery of
-            # one topic can lag another's by seconds, and a volatile message published before
-            # the match is lost for that subscriber (one that never matches, e.g. of
-            # incompatible QoS, is given up on after CLOCK_MATCH_S); the sensors count above
-            # is met by a sensor-answering controller alone
-            clock_ok = all(
-                pub.get_subscription_count() >= self.node.count_subscribers(pub.topic_name)
-                for pub in others
-            )
+            # graph knows of (the recorder) has matched our writer (one that never matches,
+            # e.g. of incompatible QoS, is given up on after CLOCK_MATCH_S); the sensors
+            # count above is met by a sensor-answering controller alone
+            clock_ok = all_matched(self.node, others)
             connected = subs >= self.p["wait_subscribers"] and (pubs >= 1 or not need_cmd)
             if connected and sensors_ok and connected_since is None:
                 connected_since = time.monotonic()
@@ -531,46 +411,39 @@ class SimNode:
             self._take_segments()
 
     # -- loops ---------------------------------------------------------------------------
-    def run(self) -> None:
-        self._wait_for_graph()
-        mode = self.p["mode"]
-        # everything alive now (modules, numba dispatchers, rclpy) lives for the whole run:
-        # out of the collector's sight, and no automatic collection in the loop (a full
-        # collection over them takes tens of ms); _publish_status collects the young
-        # generation at its rate
-        gc.collect()
-        gc.freeze()
-        gc.disable()
+    def run(self, stop) -> bool:
+        """Wait for the graph, then run the mode's loop; False when ``stop`` (an Event) was
+        set before the last step (the last ``/rig/status`` then says "stopped")."""
+        self.stop = stop
+        loop = {"lockstep": self._run_lockstep, "realtime": self._run_realtime}
         try:
-            if mode == "lockstep":
-                self._run_lockstep()
-            elif mode == "realtime":
-                self._run_realtime()
-            else:
-                self._run_free()
-        finally:
-            gc.enable()
-            gc.unfreeze()
+            self._wait_for_graph()
+            # everything alive now (modules, numba dispatchers, rclpy) lives for the whole
+            # run: out of the collector's sight, and no automatic collection in the loop (a
+            # full collection over them takes tens of ms); SimReport.status collects the
+            # young generation at its rate
+            gc.collect()
+            gc.freeze()
+            gc.disable()
+            try:
+                loop.get(self.p["mode"], self._run_free)()
+            finally:
+                gc.enable()
+                gc.unfreeze()
+        except Stopped:
+            self.report.status(self.core.k, "stopped", force=True)
+            return False
+        return True
 
     def wait_acknowledged(self, timeout_s: float = ACK_TIMEOUT_S) -> bool:
-        """Wait until every reliable subscriber (the recorder) has acknowledged every message
-        published, at most ``timeout_s`` wall time; True when all were acknowledged.
+        """Wait, at most ``timeout_s``, until every reliable subscriber (the recorder) has
+        acknowledged every message: the node leaves the graph right after its last step."""
+        from ridelab_ros.graph import wait_acknowledged
 
-        The node leaves the graph right after its last step; samples a lagging subscriber
-        has not received yet would go with it (keep-all histories only guarantee delivery
-        while the writer exists).
-        """
-        from rclpy.duration import Duration
-
-        deadline = time.monotonic() + timeout_s
         pubs = [self.pub_state, self.pub_clock, self.pub_status, self.pub_diag]
         if self.sensor_model is not None:
             pubs.append(self.pub_sensors)
-        ok = True
-        for pub in pubs:
-            left = max(0.0, deadline - time.monotonic())
-            ok = pub.wait_for_all_acked(Duration(nanoseconds=int(left * 1e9))) and ok
-        return ok
+        return wait_acknowledged(pubs, timeout_s)
 
     def _step(self, mode: int, coef: np.ndarray, force: np.ndarray) -> None:
         from suspension_sim.model.stepper import SimulationDiverged
@@ -590,7 +463,7 @@ class SimNode:
             remaining = deadline - time.monotonic()
             if remaining <= 0:
                 return None
-            self._wait(remaining, segments=False)
+            self._wait(min(remaining, 0.1), segments=False)  # a stop ends the wait in 0.1 s
 
     def _run_lockstep(self) -> None:
         """Lockstep with the deterministic faults (see docs/hil.md, "Faults in lockstep").
@@ -621,8 +494,8 @@ class SimNode:
             if k % SEGMENT_POLL_STEPS == 0:
                 self._take_segments()
             self._step(gate.mode, coef, force)
-            self._publish_status(k)
-        self._publish_status(self.n_steps, "finished", force=True)
+            self.report.status(k)
+        self.report.status(self.n_steps, "finished", force=True)
 
     def _run_free(self) -> None:
         for k in range(self.n_steps + 1):
@@ -634,8 +507,8 @@ class SimNode:
             if k % SEGMENT_POLL_STEPS == 0:
                 self._take_segments()
             self._step(mode, self.free_coef, self.free_force)
-            self._publish_status(k)
-        self._publish_status(self.n_steps, "finished", force=True)
+            self.report.status(k)
+        self.report.status(self.n_steps, "finished", force=True)
 
     def _run_realtime(self) -> None:
         """Wall-clock loop; the watchdog trips after ``watchdog_timeout_s`` without a valid
@@ -649,59 +522,68 @@ class SimNode:
         wake-up latency, a whole-period spin would take a core from the other nodes.
         """
         dt = self.p["dt_s"]
-        gate = self.gate
+        gate, report = self.gate, self.report
         spin = min(SPIN_S, 0.25 * dt)
         set_rt_priority(self.p["rt_priority"], self.node.get_logger())
         sleep_until = abs_sleeper()
         sent = np.zeros(4096)  # wall time each state was published, by step mod 4096
         clock = time.perf_counter  # CLOCK_MONOTONIC on Linux, as clock_nanosleep's
-        t0 = clock()
-        last = t0
-        target = t0
+        last = target = clock()
         for k in range(self.n_steps + 1):
             self._ensure_road(k)
             now = clock()
             if k > 0:
                 period = now - last
-                self.periods.append(period)
+                report.periods.append(period)
                 if period > 1.5 * dt:
-                    self.overruns += 1
+                    report.overruns += 1
             last = now
             sent[k % 4096] = now
             self._publish_state(k)
             if k == self.n_steps:
                 break
             if k == 0:
-                # start the clock once the controller answers (its start-up is not a
-                # real-time fault): a lockstep handshake on the first state
-                cmd = self._await_command(0, self.p["startup_timeout_s"])
-                if cmd is not None:
-                    self.latencies.append(clock() - sent[0])
-                    gate.apply_now(0, cmd, clock())
-                last = target = clock()
-                gate.last_valid_wall_s = last
+                last = target = self._realtime_handshake(sent)
             # take every command that arrived; hold the newest valid one
             answered = self._take_commands_realtime(k, sent)
             gate.check_wall(k, clock())
             self._take_segments()
             self._step(gate.mode, gate.coef, gate.force)
-            self._publish_status(k)
+            report.status(k)
             target += dt
             if clock() > target + dt:
                 # more than a whole period late: start a new schedule from now instead
                 # of bursting steps to catch up (the overrun is already counted)
                 target = clock()
-            while not answered:  # wait for the answer to state k until the spin phase
-                remaining = target - spin - clock()
-                if remaining <= 0:
-                    break
-                self._wait(remaining)
-                answered = self._take_commands_realtime(k + 1, sent, want=k)
-            if target - spin - clock() > 0:
-                sleep_until(target - spin)
-            while clock() < target:
-                pass
-        self._publish_status(self.n_steps, "finished", force=True)
+            self._realtime_idle(k, target, spin, answered, sent, sleep_until)
+        report.status(self.n_steps, "finished", force=True)
+
+    def _realtime_handshake(self, sent: np.ndarray) -> float:
+        """Step 0 of realtime mode: wait for the controller's first answer (its start-up is
+        not a real-time fault), a lockstep handshake; returns the wall time the clock starts."""
+        clock = time.perf_counter
+        cmd = self._await_command(0, self.p["startup_timeout_s"])
+        if cmd is not None:
+            self.report.latencies.append(clock() - sent[0])
+            self.gate.apply_now(0, cmd, clock())
+        start = clock()
+        self.gate.last_valid_wall_s = start
+        return start
+
+    def _realtime_idle(self, k, target, spin, answered, sent, sleep_until) -> None:
+        """The rest of the period ending at ``target``: wait for the answer to state ``k``
+        until the spin phase, sleep to ``target - spin``, spin to ``target``."""
+        clock = time.perf_counter
+        while not answered:
+            remaining = target - spin - clock()
+            if remaining <= 0:
+                break
+            self._wait(remaining)
+            answered = self._take_commands_realtime(k + 1, sent, want=k)
+        if target - spin - clock() > 0:
+            sleep_until(target - spin)
+        while clock() < target:
+            pass
 
     def _take_commands_realtime(self, k: int, sent: np.ndarray, want: int | None = None) -> bool:
         """Take every queued command, record its round trip, hold the newest valid one from
@@ -711,39 +593,39 @@ class SimNode:
             return False
         step = cmd[0]
         if k - step < 4096:
-            self.latencies.append(time.perf_counter() - sent[step % 4096])
+            self.report.latencies.append(time.perf_counter() - sent[step % 4096])
         self.gate.apply_now(k, cmd, time.perf_counter())
         return step >= (k if want is None else want)
 
 
-def main(argv: list[str] | None = None) -> int:
-    import rclpy
-    from rclpy.utilities import remove_ros_args
-
-    args = sys.argv if argv is None else argv
-    remove_ros_args(args)
-    rclpy.init(args=args)
-    node = rclpy.create_node("sim_node")
-    code = 0
+def _run(sim: SimNode, stop) -> int:
+    """The sim node under :func:`ridelab_ros.lifecycle.run_node`: the loop, then every message
+    acknowledged by the subscribers; returns the exit code."""
     try:
-        sim = SimNode(node)
-        sim.run()
-        # the recorder may lag behind: it must have every message before the node goes away
-        if not sim.wait_acknowledged():
-            node.get_logger().warning(
-                f"not every message was acknowledged by the subscribers within "
-                f"{ACK_TIMEOUT_S:g} s (a subscriber lags or has gone)"
-            )
-        time.sleep(0.05)
+        finished = sim.run(stop)
     except SimNodeError as exc:
         print(f"sim_node: error: {exc}", file=sys.stderr)
-        code = exc.code
-    except KeyboardInterrupt:
-        code = 130
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
-    return code
+        return exc.code
+    # the recorder may lag behind: it must have every message before the node goes away
+    if not sim.wait_acknowledged():
+        sim.node.get_logger().warning(
+            f"not every message was acknowledged by the subscribers within "
+            f"{ACK_TIMEOUT_S:g} s (a subscriber lags or has gone)"
+        )
+    time.sleep(0.05)
+    return 0 if finished else EXIT_INTERRUPTED
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of ``ros2 run suspension_sim sim_node``; returns the exit status."""
+    from ridelab_ros.lifecycle import run_node
+
+    def build() -> SimNode:
+        import rclpy
+
+        return SimNode(rclpy.create_node("sim_node"))
+
+    return run_node("sim_node", build, _run, argv=argv)
 
 
 if __name__ == "__main__":
