@@ -8,13 +8,13 @@ import re
 
 import numpy as np
 import pytest
+from suspension_sim.control.faults import FaultSchedule
 from suspension_sim.control.gate import (
     EV_MISSING,
     EV_RECOVERED,
     EV_REJECTED,
     EV_WATCHDOG,
     CommandGate,
-    FaultSchedule,
     GateConfig,
 )
 

@@ -4,7 +4,8 @@ One implementation, used by the sim node (lockstep and realtime), the offline cl
 with faults (:mod:`suspension_sim.control.fault_loop`) and the latency study. Per command it does,
 in this order (docs/hil.md):
 
-1. **drop** — a seeded draw loses it (:class:`FaultSchedule`, the same draws as the realtime
+1. **drop** — a seeded draw loses it (:class:`suspension_sim.control.faults.FaultSchedule`,
+   the same draws as the realtime
    ``fault_injector`` relay); the damper holds its last command;
 2. **latency** — in lockstep the command answering state ``k`` is due at step ``k + d``,
    ``d = ceil(latency / dt)`` whole steps (before step ``d`` the damper holds its passive
@@ -38,6 +39,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from suspension_sim.control.faults import FaultSchedule
 from suspension_sim.model.actuator import apply_actuator
 
 #: Command modes of ``DamperCommand`` by name (``accepted_modes`` of the sim node).
@@ -317,64 +319,6 @@ def delay_steps_of(latency_s: float, dt_s: float) -> int:
     return int(math.ceil(latency_s / dt_s - 1e-9))
 
 
-class FaultSchedule:
-    """Seeded delay and loss draws of a link (ROS-free), one draw per message.
-
-    Per message: a loss draw ``U(0, 1) < drop_probability`` (only when it is > 0), then for a
-    kept message a jitter draw ``latency + jitter U(0, 1)`` (only when ``jitter_s > 0``). The
-    same seed gives the same delays and losses for the same message sequence; the lockstep
-    gate (no jitter) draws only the losses.
-
-    Parameters
-    ----------
-    latency_s, jitter_s : float
-        Fixed delay and the width of the uniform jitter added to it, s (>= 0).
-    drop_probability : float
-        Probability in [0, 1] that a message is lost.
-    seed : int
-    """
-
-    def __init__(self, latency_s: float, jitter_s: float, drop_probability: float, seed: int):
-        for name, v in (("latency_s", latency_s), ("jitter_s", jitter_s)):
-            if not (math.isfinite(v) and v >= 0):
-                raise ValueError(f"fault schedule: {name}={v!r} is not allowed (must be >= 0)")
-        if not (0.0 <= drop_probability <= 1.0):
-            raise ValueError(
-                f"fault schedule: drop_probability={drop_probability!r} is not allowed "
-                "(must be in [0, 1])"
-            )
-        self.latency_s = float(latency_s)
-        self.jitter_s = float(jitter_s)
-        self.drop_probability = float(drop_probability)
-        self.rng = np.random.default_rng(int(seed))
-        self.relayed = 0
-        self.dropped = 0
-        self.delay_sum_s = 0.0
-        self.delay_max_s = 0.0
-
-    def draw(self) -> float | None:
-        """Delay of the next message, s, or None when it is lost."""
-        if self.drop_probability > 0.0 and self.rng.random() < self.drop_probability:
-            self.dropped += 1
-            return None
-        delay = self.latency_s
-        if self.jitter_s > 0.0:
-            delay += self.jitter_s * self.rng.random()
-        self.relayed += 1
-        self.delay_sum_s += delay
-        self.delay_max_s = max(self.delay_max_s, delay)
-        return delay
-
-    def summary(self) -> dict[str, float]:
-        """Messages relayed and dropped, mean and largest delay (s)."""
-        return {
-            "relayed": self.relayed,
-            "dropped": self.dropped,
-            "delay_mean_s": self.delay_sum_s / self.relayed if self.relayed else 0.0,
-            "delay_max_s": self.delay_max_s,
-        }
-
-
 def _check_range(name: str, value, lo: float, hi: float, unit: str = "") -> float:
     v = float(value)
     if not (math.isfinite(v) and lo <= v <= hi):
@@ -525,6 +469,8 @@ class CommandGate:
     dropped = _count(G_DROPPED, "Commands lost by the seeded draw.")
     late = _count(G_LATE, "Answers to another state than the one awaited.")
     watchdog_trips = _count(G_TRIPS, "Transitions to the fail-safe by a watchdog.")
+    #: The command counts of :meth:`summary` (``<name>_commands``), in its order.
+    COMMAND_COUNTS = ("rejected", "missing", "late", "dropped")
 
     def count_late(self) -> None:
         """Count a command that answered another state than the one awaited."""
@@ -532,11 +478,8 @@ class CommandGate:
 
     def summary(self) -> dict:
         """Counts and fail-safe intervals of the run so far (JSON-able)."""
-        return {
-            "rejected_commands": self.rejected,
-            "missing_commands": self.missing,
-            "late_commands": self.late,
-            "dropped_commands": self.dropped,
+        counts = {f"{name}_commands": getattr(self, name) for name in self.COMMAND_COUNTS}
+        return counts | {
             "watchdog_trips": self.watchdog_trips,
             "failsafe_active": self.failsafe,
             "failsafe_intervals": [list(iv) for iv in self.failsafe_intervals],
