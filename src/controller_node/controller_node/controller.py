@@ -42,12 +42,12 @@ import struct
 import sys
 
 import numpy as np
-from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.serialization import deserialize_message, serialize_message
 from ridelab_ros.codec import FixedLayoutCodec
-from ridelab_ros.ranges import RANGES, descriptor_bounds
+from ridelab_ros.params import Param, declare_parameters
+from ridelab_ros.ranges import lo_hi
 from ridelab_ros.topics import COMMAND, SENSORS, STATE, qos_profile
 
 from suspension_interfaces.msg import DamperCommand, VehicleState
@@ -69,13 +69,27 @@ QOS = qos_profile(STATE.subscriber)
 PUBLISH_QOS = qos_profile(COMMAND.publisher)
 
 
-def _double(description: str, lo: float, hi: float) -> ParameterDescriptor:
-    return ParameterDescriptor(
-        type=ParameterType.PARAMETER_DOUBLE,
-        description=description,
-        read_only=True,
-        floating_point_range=[FloatingPointRange(from_value=lo, to_value=hi, step=0.0)],
-    )
+#: The controller node's parameters (docs/rig.md); ``vehicle.<key>`` rows follow from
+#: :data:`controller_node.spec.FALLBACK_DEFAULTS`.
+PARAMETERS = (
+    Param("controller", "passive",
+          "controller spec NAME[,key=value...], e.g. skyhook-onoff,c_max=4000"),
+    Param("dt_s", 0.0, "control period for the PID integrator, s (0: from state times)",
+          0.0, 10.0),
+    Param("use_sensors", False, "answer /vehicle/sensors through the velocity estimator"),
+    Param("estimator.f_body_hz", 0.1, "body velocity high-pass, Hz", 1e-3, 100.0),
+    Param("estimator.f_travel_hz", 5.0, "travel-rate complementary filter crossover, Hz",
+          1e-3, 1000.0),
+    Param("wait_subscribers", 0,
+          "subscribers of /damper/command to wait for before the first command "
+          "(sim node, recorder)", **lo_hi("wait_subscribers")),
+    Param("wait_timeout_s", 10.0, "longest wait for wait_subscribers, s",
+          **lo_hi("wait_timeout_s")),
+) + tuple(
+    Param(f"vehicle.{key}", value, f"fallback vehicle default '{key}' for gains the spec omits",
+          0.0, 1e12)
+    for key, value in FALLBACK_DEFAULTS.items()
+)  # fmt: skip
 
 
 class ControllerNode(Node):
@@ -89,77 +103,15 @@ class ControllerNode(Node):
 
     def __init__(self, **kwargs) -> None:
         super().__init__("controller", **kwargs)
-        spec = self.declare_parameter(
-            "controller",
-            "passive",
-            ParameterDescriptor(
-                type=ParameterType.PARAMETER_STRING,
-                description="controller spec NAME[,key=value...], e.g. skyhook-onoff,c_max=4000",
-                read_only=True,
-            ),
-        ).value
-        self._dt_fixed_s = float(
-            self.declare_parameter(
-                "dt_s",
-                0.0,
-                _double("control period for the PID integrator, s (0: from state times)", 0.0, 10),
-            ).value
-        )
-        self._use_sensors = bool(
-            self.declare_parameter(
-                "use_sensors",
-                False,
-                ParameterDescriptor(
-                    type=ParameterType.PARAMETER_BOOL,
-                    description="answer /vehicle/sensors through the velocity estimator",
-                    read_only=True,
-                ),
-            ).value
-        )
-        self._f_body_hz = float(
-            self.declare_parameter(
-                "estimator.f_body_hz", 0.1, _double("body velocity high-pass, Hz", 1e-3, 100.0)
-            ).value
-        )
-        self._f_travel_hz = float(
-            self.declare_parameter(
-                "estimator.f_travel_hz",
-                5.0,
-                _double("travel-rate complementary filter crossover, Hz", 1e-3, 1000.0),
-            ).value
-        )
-        self._wait_subscribers = int(
-            self.declare_parameter(
-                "wait_subscribers",
-                0,
-                ParameterDescriptor(
-                    type=ParameterType.PARAMETER_INTEGER,
-                    description="subscribers of /damper/command to wait for before the first "
-                    "command (sim node, recorder)",
-                    read_only=True,
-                    integer_range=[
-                        IntegerRange(
-                            from_value=RANGES["wait_subscribers"].lo,
-                            to_value=RANGES["wait_subscribers"].hi,
-                            step=1,
-                        )
-                    ],
-                ),
-            ).value
-        )
-        self._wait_timeout_s = float(
-            self.declare_parameter(
-                "wait_timeout_s",
-                10.0,
-                _double(
-                    "longest wait for wait_subscribers, s", *descriptor_bounds("wait_timeout_s")
-                ),
-            ).value
-        )
-        defaults = {}
-        for key, value in FALLBACK_DEFAULTS.items():
-            desc = _double(f"fallback vehicle default '{key}' for gains the spec omits", 0.0, 1e12)
-            defaults[key] = float(self.declare_parameter(f"vehicle.{key}", value, desc).value)
+        p = declare_parameters(self, PARAMETERS)
+        spec = p["controller"]
+        self._dt_fixed_s = float(p["dt_s"])
+        self._use_sensors = bool(p["use_sensors"])
+        self._f_body_hz = float(p["estimator.f_body_hz"])
+        self._f_travel_hz = float(p["estimator.f_travel_hz"])
+        self._wait_subscribers = int(p["wait_subscribers"])
+        self._wait_timeout_s = float(p["wait_timeout_s"])
+        defaults = {key: float(p[f"vehicle.{key}"]) for key in FALLBACK_DEFAULTS}
 
         self.law = parse_controller_spec(spec, defaults)
         self._law_id = int(self.law.law_id)
@@ -371,10 +323,12 @@ class ControllerNode(Node):
         one the graph knows of, have matched the command publisher (bounded wait)."""
         import time
 
+        from ridelab_ros.graph import all_matched
+
         deadline = time.monotonic() + self._wait_timeout_s
         while time.monotonic() < deadline:
             matched = self._pub.get_subscription_count()
-            if matched >= max(self._wait_subscribers, self.count_subscribers(COMMAND_TOPIC)):
+            if matched >= self._wait_subscribers and all_matched(self, [self._pub]):
                 return
             time.sleep(0.005)
         self.get_logger().warning(
@@ -404,7 +358,7 @@ def _spin(node: ControllerNode, stop) -> None:
     """Answer states until ``stop``; then wait for every command to be acknowledged."""
     import gc
 
-    from rclpy.duration import Duration
+    from ridelab_ros.graph import wait_acknowledged
     from ridelab_ros.spin import RawSpinner
 
     executor = SingleThreadedExecutor()
@@ -414,7 +368,7 @@ def _spin(node: ControllerNode, stop) -> None:
         gc.freeze()  # the modules and compiled laws: out of the collector's sight
         RawSpinner(node, executor).spin(stop)
         if node.context.ok():
-            node._pub.wait_for_all_acked(Duration(nanoseconds=int(ACK_TIMEOUT_S * 1e9)))
+            wait_acknowledged([node._pub], ACK_TIMEOUT_S)
     finally:
         executor.shutdown()
 

@@ -27,16 +27,30 @@ from launch_ros.substitutions import FindPackageShare
 PROFILE = "FASTDDS_DEFAULT_PROFILES_FILE"
 
 
+#: (package, executable) of every node, in start order: the sim node last, it waits for the
+#: others; each node is named after its executable.
+NODES = (
+    ("suspension_sim", "recorder"),
+    ("road_publisher", "road_node"),
+    ("controller_node", "controller"),
+    ("suspension_sim", "sim_node"),
+)
+
+
 def generate_launch_description() -> LaunchDescription:
     params = LaunchConfiguration("params_file")
     bag = LaunchConfiguration("bag")
-    sim = Node(
-        package="suspension_sim",
-        executable="sim_node",
-        name="sim_node",
-        parameters=[params],
-        output="screen",
-    )
+    nodes = [
+        Node(
+            package=package,
+            executable=executable,
+            name=executable,
+            parameters=[params, {"output": bag}] if executable == "recorder" else [params],
+            output="screen",
+        )
+        for package, executable in NODES
+    ]
+    sim = nodes[-1]
     return LaunchDescription(
         [
             DeclareLaunchArgument("params_file", description="ROS 2 parameter YAML of the rig"),
@@ -50,28 +64,7 @@ def generate_launch_description() -> LaunchDescription:
                     ),
                 ),
             ),
-            Node(
-                package="suspension_sim",
-                executable="recorder",
-                name="recorder",
-                parameters=[params, {"output": bag}],
-                output="screen",
-            ),
-            Node(
-                package="road_publisher",
-                executable="road_node",
-                name="road_node",
-                parameters=[params],
-                output="screen",
-            ),
-            Node(
-                package="controller_node",
-                executable="controller",
-                name="controller",
-                parameters=[params],
-                output="screen",
-            ),
-            sim,
+            *nodes,
             # the run ends when the sim node has simulated its duration
             RegisterEventHandler(
                 OnProcessExit(target_action=sim, on_exit=[EmitEvent(event=Shutdown())])

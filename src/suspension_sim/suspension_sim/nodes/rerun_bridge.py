@@ -6,7 +6,7 @@ A thin node around :class:`suspension_sim.view.logger.RunLogger`: it subscribes
 states every ``flush_period_s``. It never starts a server: ``connect`` names one that is
 already listening (``rerun --serve-web --bind 127.0.0.1 --port 9876``, loopback only).
 
-Parameters (all read-only, see :func:`declare_parameters`)::
+Parameters (all read-only, :data:`PARAMETERS`)::
 
     connect         gRPC URL of a viewer server, e.g. rerun+http://127.0.0.1:9876/proxy
     rrd_path        .rrd file to write (every state unless rrd_every_n > 1)
@@ -30,6 +30,7 @@ import time
 from typing import Any
 
 import numpy as np
+from ridelab_ros.params import Param, declare_parameters
 
 #: States per send into the .rrd (the viewer's are sent every ``flush_period_s``).
 RRD_BLOCK = 2000
@@ -38,41 +39,31 @@ RRD_BLOCK = 2000
 STATE_DEPTH = 10000
 
 
-def declare_parameters(node) -> dict[str, Any]:
-    """Declare the node's parameters with descriptors and ranges; return their values."""
-    from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+#: The bridge's parameters (docs/rerun.md).
+PARAMETERS = (
+    Param("connect", "", "gRPC URL of a running viewer, rerun+http://127.0.0.1:PORT/proxy"),
+    Param("rrd_path", "", ".rrd file to write ('' : none)"),
+    Param("vehicle", "verros2005", "vehicle preset name or YAML path"),
+    Param("log_every_n", 10, "send every n-th state to the viewer", 1, 100000),
+    Param("rrd_every_n", 1, "write every n-th state to the .rrd", 1, 100000),
+    Param("flush_period_s", 0.1, "wall time between sends to the viewer, s", 0.005, 10.0),
+    Param("window_s", 10.0, "scrolling time window of the viewer's plots, s (0: all)", 0.0, 1e6),
+    Param("z_scale", 1.0, "vertical exaggeration of the 3D motion", 0.01, 1000.0),
+    Param("reliable", True, "reliable subscriptions (false: best effort, never slows the rig)"),
+    Param("application_id", "ridelab", "Rerun application id"),
+    Param("recording_id", "", "Rerun recording id ('' : a new one)"),
+)
 
-    def declare(name, default, description, lo=None, hi=None):
-        desc = ParameterDescriptor(description=description, read_only=True)
-        if isinstance(default, float) and lo is not None:
-            desc.floating_point_range = [FloatingPointRange(from_value=lo, to_value=hi, step=0.0)]
-        elif isinstance(default, int) and not isinstance(default, bool) and lo is not None:
-            desc.integer_range = [IntegerRange(from_value=lo, to_value=hi, step=1)]
-        return node.declare_parameter(name, default, desc).value
 
-    return {
-        "connect": declare(
-            "connect", "", "gRPC URL of a running viewer, rerun+http://127.0.0.1:PORT/proxy"
-        ),
-        "rrd_path": declare("rrd_path", "", ".rrd file to write ('' : none)"),
-        "vehicle": declare("vehicle", "verros2005", "vehicle preset name or YAML path"),
-        "log_every_n": declare(
-            "log_every_n", 10, "send every n-th state to the viewer", lo=1, hi=100000
-        ),
-        "rrd_every_n": declare("rrd_every_n", 1, "write every n-th state to the .rrd", 1, 100000),
-        "flush_period_s": declare(
-            "flush_period_s", 0.1, "wall time between sends to the viewer, s", 0.005, 10.0
-        ),
-        "window_s": declare(
-            "window_s", 10.0, "scrolling time window of the viewer's plots, s (0: all)", 0.0, 1e6
-        ),
-        "z_scale": declare("z_scale", 1.0, "vertical exaggeration of the 3D motion", 0.01, 1000.0),
-        "reliable": declare(
-            "reliable", True, "reliable subscriptions (false: best effort, never slows the rig)"
-        ),
-        "application_id": declare("application_id", "ridelab", "Rerun application id"),
-        "recording_id": declare("recording_id", "", "Rerun recording id ('' : a new one)"),
-    }
+def check_parameters(p: dict[str, Any]) -> None:
+    """Refuse a bridge with nowhere to send, or a ``connect`` that is no gRPC URL."""
+    if not p["connect"] and not p["rrd_path"]:
+        raise ValueError("parameters 'connect' and 'rrd_path': both empty (give one or both)")
+    if p["connect"] and not p["connect"].startswith(("rerun+http://", "rerun+https://")):
+        raise ValueError(
+            f"parameter 'connect': {p['connect']!r} is not allowed "
+            "(must be a gRPC URL like rerun+http://127.0.0.1:9876/proxy)"
+        )
 
 
 def cdr_record_dtype(codec) -> np.dtype:
@@ -96,62 +87,15 @@ class RerunBridge:
 
     def __init__(self, node) -> None:
         from ridelab_ros.codec import FixedLayoutCodec
-        from ridelab_ros.topics import COMMAND, ROAD_INFO, SEGMENTS, STATE, STATUS, qos_profile
 
-        from suspension_interfaces.msg import (
-            DamperCommand,
-            RigStatus,
-            RoadInfo,
-            RoadSegment,
-            VehicleState,
-        )
+        from suspension_interfaces.msg import DamperCommand, VehicleState
         from suspension_sim.model.vehicle_file import load_vehicle
-        from suspension_sim.view.logger import RunLogger, open_recording
 
         self.node = node
-        p = declare_parameters(node)
-        self.p = p
-        if not p["connect"] and not p["rrd_path"]:
-            raise ValueError("parameters 'connect' and 'rrd_path': both empty (give one or both)")
-        if p["connect"] and not p["connect"].startswith(("rerun+http://", "rerun+https://")):
-            raise ValueError(
-                f"parameter 'connect': {p['connect']!r} is not allowed "
-                "(must be a gRPC URL like rerun+http://127.0.0.1:9876/proxy)"
-            )
+        p = self.p = declare_parameters(node, PARAMETERS)
+        check_parameters(p)
         vehicle = load_vehicle(p["vehicle"])
-        rid = p["recording_id"] or None
-        self.loggers: list[RunLogger] = []
-        if p["connect"]:
-            rec = open_recording(
-                vehicle,
-                connect=p["connect"],
-                application_id=p["application_id"],
-                recording_id=rid,
-                window_s=p["window_s"],
-            )
-            self.loggers.append(
-                RunLogger(
-                    rec, vehicle, log_every_n=p["log_every_n"], block=10**9, z_scale=p["z_scale"]
-                )
-            )
-        if p["rrd_path"]:
-            rec = open_recording(
-                vehicle,
-                rrd_path=p["rrd_path"],
-                application_id=p["application_id"],
-                recording_id=rid,
-            )
-            self.loggers.append(
-                RunLogger(
-                    rec,
-                    vehicle,
-                    log_every_n=p["rrd_every_n"],
-                    block=RRD_BLOCK,
-                    z_scale=p["z_scale"],
-                )
-            )
-        for lg in self.loggers:
-            lg.log_static()
+        self.loggers = self._open_loggers(p, vehicle)
         self._lock = threading.Lock()
         self._state_codec = FixedLayoutCodec(VehicleState)
         self._cmd_codec = FixedLayoutCodec(DamperCommand)
@@ -162,21 +106,7 @@ class RerunBridge:
         self._raw_cmds: list[bytes] = []
         self.poll_s = 0.0  # wall time spent taking messages, s
         self.flush_s = 0.0  # wall time spent decoding and sending, s
-        per_step = qos_profile(
-            STATE.subscriber.with_(depth=STATE_DEPTH, reliable=bool(p["reliable"]))
-        )
-        latched = qos_profile(SEGMENTS.subscriber)
-
-        # No executor: poll() takes the queued messages itself (rclpy's executor costs
-        # about 0.5 ms a message on a loaded 2-core machine: too slow for 2 kHz).
-        def sub(msg_type, topic, qos, raw):
-            return node.create_subscription(msg_type, topic, lambda m: None, qos, raw=raw)
-
-        self.sub_state = sub(VehicleState, STATE.name, per_step, True)
-        self.sub_cmd = sub(DamperCommand, COMMAND.name, per_step, True)
-        self.sub_seg = sub(RoadSegment, SEGMENTS.name, latched, False)
-        self.sub_info = sub(RoadInfo, ROAD_INFO.name, latched, False)
-        self.sub_status = sub(RigStatus, STATUS.name, qos_profile(STATUS.subscriber), False)
+        self._subscribe(p)
         node.get_logger().info(
             f"rerun_bridge: vehicle {vehicle.name}; "
             + (f"viewer {p['connect']} (every {p['log_every_n']}. state); " if p["connect"] else "")
@@ -184,14 +114,62 @@ class RerunBridge:
         )
 
     @staticmethod
+    def _open_loggers(p: dict[str, Any], vehicle) -> list:
+        """The viewer's logger (``connect``) and the file's (``rrd_path``), static data sent."""
+        from suspension_sim.view.logger import RunLogger, open_recording
+
+        loggers = []
+        opened = {"application_id": p["application_id"], "recording_id": p["recording_id"] or None}
+        if p["connect"]:
+            rec = open_recording(vehicle, connect=p["connect"], window_s=p["window_s"], **opened)
+            loggers.append((rec, p["log_every_n"], 10**9))
+        if p["rrd_path"]:
+            loggers.append((open_recording(vehicle, rrd_path=p["rrd_path"], **opened),
+                            p["rrd_every_n"], RRD_BLOCK))  # fmt: skip
+        loggers = [
+            RunLogger(rec, vehicle, log_every_n=n, block=block, z_scale=p["z_scale"])
+            for rec, n, block in loggers
+        ]
+        for lg in loggers:
+            lg.log_static()
+        return loggers
+
+    def _subscribe(self, p: dict[str, Any]) -> None:
+        """The subscriptions, without callbacks: :meth:`poll` takes the queued messages
+        itself (rclpy's executor costs about 0.5 ms a message on a loaded 2-core machine:
+        too slow for 2 kHz)."""
+        from ridelab_ros.topics import COMMAND, ROAD_INFO, SEGMENTS, STATE, STATUS, qos_profile
+
+        from suspension_interfaces.msg import (
+            DamperCommand,
+            RigStatus,
+            RoadInfo,
+            RoadSegment,
+            VehicleState,
+        )
+
+        per_step = qos_profile(
+            STATE.subscriber.with_(depth=STATE_DEPTH, reliable=bool(p["reliable"]))
+        )
+        latched = qos_profile(SEGMENTS.subscriber)
+
+        def sub(msg_type, topic, qos, raw):
+            return self.node.create_subscription(msg_type, topic, lambda m: None, qos, raw=raw)
+
+        self.sub_state = sub(VehicleState, STATE.name, per_step, True)
+        self.sub_cmd = sub(DamperCommand, COMMAND.name, per_step, True)
+        self.sub_seg = sub(RoadSegment, SEGMENTS.name, latched, False)
+        self.sub_info = sub(RoadInfo, ROAD_INFO.name, latched, False)
+        self.sub_status = sub(RigStatus, STATUS.name, qos_profile(STATUS.subscriber), False)
+
+    @staticmethod
     def _take_all(sub) -> list[Any]:
+        from ridelab_ros.spin import RawSpinner
+
         out = []
-        while True:
-            with sub.handle:
-                r = sub.handle.take_message(sub.msg_type, sub.raw)
-            if r is None:
-                return out
-            out.append(r[0])
+        while (m := RawSpinner.take(sub)) is not None:
+            out.append(m)
+        return out
 
     def poll(self) -> int:
         """Take every queued message; returns how many per-step messages were taken."""
