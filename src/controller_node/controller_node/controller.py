@@ -104,16 +104,13 @@ class ControllerNode(Node):
     def __init__(self, **kwargs) -> None:
         super().__init__("controller", **kwargs)
         p = declare_parameters(self, PARAMETERS)
-        spec = p["controller"]
-        self._dt_fixed_s = float(p["dt_s"])
-        self._use_sensors = bool(p["use_sensors"])
-        self._f_body_hz = float(p["estimator.f_body_hz"])
-        self._f_travel_hz = float(p["estimator.f_travel_hz"])
-        self._wait_subscribers = int(p["wait_subscribers"])
-        self._wait_timeout_s = float(p["wait_timeout_s"])
-        defaults = {key: float(p[f"vehicle.{key}"]) for key in FALLBACK_DEFAULTS}
+        # rclpy returns each parameter with its table default's type (float, bool, int)
+        self._dt_fixed_s, self._use_sensors = p["dt_s"], p["use_sensors"]
+        self._f_body_hz, self._f_travel_hz = p["estimator.f_body_hz"], p["estimator.f_travel_hz"]
+        self._wait_subscribers, self._wait_timeout_s = p["wait_subscribers"], p["wait_timeout_s"]
+        defaults = {key: p[f"vehicle.{key}"] for key in FALLBACK_DEFAULTS}
 
-        self.law = parse_controller_spec(spec, defaults)
+        self.law = parse_controller_spec(p["controller"], defaults)
         self._law_id = int(self.law.law_id)
         self._gains = np.ascontiguousarray(self.law.gains, dtype=np.float64)
 
