@@ -3,8 +3,10 @@
 Runs ``ridelab run`` in lockstep for 1 s and for 11 s of simulated time (verros2005, ISO
 8608 C, sky-hook on-off, 20 m/s), samples every node's CPU time from ``/proc`` (as
 ``bench_rig.py`` does) and prints the difference over the 10 000 extra steps: the CPU each
-node spends in the loop. Also prints lockstep steps/s of each run from the recorder's
-receive times. Extra arguments go to ``ridelab run`` (e.g. ``--params clock10.yaml``).
+node spends in the loop, and the rest of the short run's CPU (start-up and shutdown: the
+1 s run less its 1000 steps at the loop's cost). Also prints lockstep steps/s of each run
+from the recorder's receive times. Extra arguments go to ``ridelab run`` (e.g.
+``--params clock10.yaml``).
 
 Run: ``tools/run python benchmarks/rig_loop_cpu.py [ridelab run arguments ...]``. Numbers
 depend on the machine's load; nothing is asserted.
@@ -51,8 +53,12 @@ def main(extra: list[str]) -> int:
             print(f"{duration:2d} s run: {rate:.0f} steps/s [load {loadavg()}]")
             shutil.rmtree(log_dir)
     for name in sorted(cpu[11]):
-        us = (cpu[11][name] - cpu[1].get(name, 0.0)) / 10_000 * 1e6
-        print(f"{name}: {us:.0f} us of CPU per step in the loop")
+        loop_s = (cpu[11][name] - cpu[1].get(name, 0.0)) / 10_000
+        start_s = cpu[1].get(name, 0.0) - 1000 * loop_s
+        print(
+            f"{name}: {loop_s * 1e6:.0f} us of CPU per step in the loop, "
+            f"{start_s:.2f} s of start-up and shutdown"
+        )
     return 0
 
 

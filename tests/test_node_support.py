@@ -77,3 +77,34 @@ def test_declared_parameters_refuse_values_out_of_range():
         node.destroy_node()
     finally:
         rclpy.shutdown(context=ctx)
+
+
+def test_sim_stamp_rounds_to_the_nanosecond_and_carries():
+    from ridelab_ros.clock import sim_stamp
+
+    assert sim_stamp(0.0) == (0, 0)
+    assert sim_stamp(1234 * 1e-3) == (1, 234_000_000)
+    assert sim_stamp(2.5e-10) == (0, 0)
+    # a rest that rounds to a whole second carries into sec (never nanosec == 1e9)
+    assert sim_stamp(1.0 - 1e-12) == (1, 0)
+    for k in range(0, 20001, 7):
+        sec, nsec = sim_stamp(k * 1e-3)
+        assert 0 <= nsec < 1_000_000_000
+        assert abs(sec + nsec * 1e-9 - k * 1e-3) <= 1e-9
+
+
+def test_unpacker_reads_the_fields_rclpy_serialised():
+    from rclpy.serialization import serialize_message
+    from ridelab_ros.codec import FixedLayoutCodec
+
+    from suspension_interfaces.msg import DamperCommand
+
+    codec = FixedLayoutCodec(DamperCommand)
+    msg = DamperCommand(state_step=2**40 + 3, mode=2, corner_count=3)
+    msg.coefficient_nspm = [1.5, 2.5, 3.5, 4.5]
+    msg.force_n = [-1.0, 0.0, 1e3, 7.0]
+    data = serialize_message(msg)
+    assert codec.unpacker("state_step")(data) == (2**40 + 3,)
+    assert codec.unpacker("mode")(data) == (2,)
+    assert codec.unpacker("coefficient_nspm", 3)(data) == (1.5, 2.5, 3.5)
+    assert codec.unpacker("force_n")(data) == (-1.0, 0.0, 1e3, 7.0)
