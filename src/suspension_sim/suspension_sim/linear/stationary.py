@@ -39,8 +39,6 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import simpson
-from scipy.linalg import solve_continuous_lyapunov
 
 from suspension_sim.linear.models import G_MPS2, StateSpace
 from suspension_sim.linear.response import track_frequency_response, wheel_delays_s
@@ -210,6 +208,8 @@ def stationary_variance(
             stationary_output_psd(ss, fs, gd_n0_m3, waviness, v, coherence, n0_cpm) * fs[:, None]
         )
     integrand = np.concatenate(parts, axis=-2)
+    from scipy.integrate import simpson
+
     return simpson(integrand, x=np.log(f), axis=-2)
 
 
@@ -452,6 +452,8 @@ def stationary_variance_lyapunov(
     B = ss.B.reshape((flat,) + ss.B.shape[-2:])
     C = ss.C.reshape((flat,) + ss.C.shape[-2:])
     D = ss.D.reshape((flat,) + ss.D.shape[-2:])
+    from scipy.linalg import solve_continuous_lyapunov
+
     p = C.shape[-2]
     _check_stable(ss)
     out = np.empty((flat, p))
