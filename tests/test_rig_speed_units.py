@@ -186,3 +186,19 @@ def test_warm_up_compiles_what_the_first_step_calls():
     assert all(r["warmed"]), r
     assert r["after"] == r["warmed"], r
     assert r["k"] == 3 and r["step"] == 2
+
+
+SIM_NODE_IMPORTS = """
+import json, sys
+import suspension_sim.nodes.sim, suspension_sim.model.sim_core, suspension_sim.control.gate
+print(json.dumps({"loaded": sorted(m for m in ("scipy.integrate", "scipy.signal")
+                                   if m in sys.modules)}))
+"""
+
+
+def test_sim_node_start_up_imports_no_scipy_integrate():
+    """The sim node's modules do not import scipy.integrate or scipy.signal (0.6 s of CPU at
+    every start of the node, for the linear analysis no node runs). In a fresh interpreter."""
+    from node_process import run_fresh_python
+
+    assert run_fresh_python(SIM_NODE_IMPORTS)["loaded"] == []
