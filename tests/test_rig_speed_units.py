@@ -13,7 +13,8 @@ import pytest
 from rclpy.serialization import serialize_message
 from ridelab_ros.codec import FixedLayoutCodec
 from suspension_sim.control.gate import validate_command
-from suspension_sim.nodes.sim_support import Ring, command_unpacker
+from suspension_sim.nodes.sim import command_unpacker
+from suspension_sim.nodes.sim_report import Ring
 from suspension_sim.rig.launcher import NodeSpec, _child_setup, split_cpus
 
 from suspension_interfaces.msg import DamperCommand
@@ -185,3 +186,19 @@ def test_warm_up_compiles_what_the_first_step_calls():
     assert all(r["warmed"]), r
     assert r["after"] == r["warmed"], r
     assert r["k"] == 3 and r["step"] == 2
+
+
+SIM_NODE_IMPORTS = """
+import json, sys
+import suspension_sim.nodes.sim, suspension_sim.model.sim_core, suspension_sim.control.gate
+print(json.dumps({"loaded": sorted(m for m in ("scipy.integrate", "scipy.signal")
+                                   if m in sys.modules)}))
+"""
+
+
+def test_sim_node_start_up_imports_no_scipy_integrate():
+    """The sim node's modules do not import scipy.integrate or scipy.signal (0.6 s of CPU at
+    every start of the node, for the linear analysis no node runs). In a fresh interpreter."""
+    from node_process import run_fresh_python
+
+    assert run_fresh_python(SIM_NODE_IMPORTS)["loaded"] == []
