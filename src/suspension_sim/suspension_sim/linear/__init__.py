@@ -3,7 +3,8 @@ exact stationary response to ISO 8608 roads and the Verros et al. 2005 index.
 
 This module is the public face; the work is done in
 
-- :mod:`suspension_sim.linear.models` (matrices ``M, C, K`` and ``A, B, C, D``),
+- :mod:`suspension_sim.linear.models` (matrices ``M, C, K``),
+- :mod:`suspension_sim.linear.systems` (``A, B, C, D`` with named signals),
 - :mod:`suspension_sim.linear.response` (FRFs, axle delays, modes),
 - :mod:`suspension_sim.linear.stationary` (PSD conventions, stationary RMS by
   frequency-domain integration and by the Lyapunov equation, index J).
@@ -34,15 +35,12 @@ from suspension_sim.linear.models import (
     QUARTER_BATCH_OUTPUTS,
     LinearModel,
     ModelCorner,
-    StateSpace,
     full_car_model,
     half_car_model,
     linear_model,
     linear_vehicle_model,
     quarter_car_model,
     quarter_car_state_space_batch,
-    stack_state_spaces,
-    state_space_from_model,
 )
 from suspension_sim.linear.response import (
     Mode,
@@ -71,6 +69,11 @@ from suspension_sim.linear.stationary import (
     stationary_variance,
     stationary_variance_lyapunov,
     temporal_road_psd,
+)
+from suspension_sim.linear.systems import (
+    StateSpace,
+    stack_state_spaces,
+    state_space_from_model,
 )
 
 __all__ = [
@@ -124,7 +127,7 @@ def state_space(
 ) -> StateSpace:
     """State-space matrices ``A, B, C, D`` (with names) of a vehicle or LinearModel.
 
-    See :func:`suspension_sim.linear.models.state_space_from_model` for the
+    See :func:`suspension_sim.linear.systems.state_space_from_model` for the
     states, inputs and outputs.
     """
     return state_space_from_model(linear_model(vehicle, linearise=linearise), outputs)

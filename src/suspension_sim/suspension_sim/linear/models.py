@@ -1,4 +1,4 @@
-"""Linear vehicle models in second-order and state-space form.
+"""Linear vehicle models in second-order form (state space: :mod:`.systems`).
 
 One builder, :func:`linear_vehicle_model`, covers the quarter car (body heave
 only), the half car (heave and pitch) and the full car (heave, pitch and roll):
@@ -26,10 +26,11 @@ rate under each wheel, in wheel order), so that ``x' = A x + B u``,
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
+from suspension_sim.linear.systems import StateSpace, first_order, state_space_from_model
 from suspension_sim.model.vehicle import GRAVITY_MPS2
 
 #: gravity used by default in normalisations (the vehicle model's default), m/s^2
@@ -142,82 +143,6 @@ class LinearModel:
         return state_space_from_model(self, outputs)
 
 
-@dataclass(frozen=True)
-class StateSpace:
-    """Continuous-time ``x' = A x + B u``, ``y = C x + D u`` with named signals.
-
-    Matrices may carry leading batch dimensions (one system per design):
-    ``A`` (..., n, n), ``B`` (..., n, m), ``C`` (..., p, n), ``D`` (..., p, m).
-
-    Attributes
-    ----------
-    state_names, input_names, output_names : tuple of str
-        Names with units implied by the prefix: ``z_*`` m, ``zdot_*`` m/s,
-        ``*_acc*`` m/s^2 (rad/s^2 for pitch/roll), ``travel_*`` m,
-        ``travel_rate_*`` m/s, ``tyre_force_*`` N, ``pitch``/``roll`` rad.
-    wheel_names : tuple of str
-        Corner names; inputs ``z_road_<w>`` then ``zdot_road_<w>``.
-    wheel_x_m : ndarray, shape (nw,)
-        Longitudinal wheel positions (m, forward of the CG); the wheel with the
-        largest ``x`` leads, the others see its road ``(x_lead - x_i)/v`` later.
-    wheel_tracks : tuple of str
-        Track of each wheel.
-    """
-
-    A: np.ndarray
-    B: np.ndarray
-    C: np.ndarray
-    D: np.ndarray
-    state_names: tuple[str, ...]
-    input_names: tuple[str, ...]
-    output_names: tuple[str, ...]
-    wheel_names: tuple[str, ...] = field(default=())
-    wheel_x_m: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    wheel_tracks: tuple[str, ...] = field(default=())
-
-    @property
-    def n_wheels(self) -> int:
-        return len(self.wheel_names)
-
-    @property
-    def tracks(self) -> tuple[str, ...]:
-        """Distinct tracks, in order of first appearance."""
-        return tuple(dict.fromkeys(self.wheel_tracks))
-
-    def output_index(self, name: str) -> int:
-        """Index of output ``name``; ``ValueError`` listing the outputs if absent."""
-        try:
-            return self.output_names.index(name)
-        except ValueError:
-            raise ValueError(
-                f"output {name!r} is not allowed (must be one of {', '.join(self.output_names)})"
-            ) from None
-
-    def select_outputs(self, names: Sequence[str]) -> StateSpace:
-        """The same system with only the outputs ``names`` (in that order)."""
-        idx = [self.output_index(n) for n in names]
-        return StateSpace(
-            self.A,
-            self.B,
-            self.C[..., idx, :],
-            self.D[..., idx, :],
-            self.state_names,
-            self.input_names,
-            tuple(names),
-            self.wheel_names,
-            self.wheel_x_m,
-            self.wheel_tracks,
-        )
-
-    def to_scipy(self):
-        """``scipy.signal.StateSpace`` of an unbatched system."""
-        from scipy.signal import StateSpace as ScipyStateSpace
-
-        if self.A.ndim != 2:
-            raise ValueError(f"state space 'A': shape {self.A.shape} is batched (need 2-D)")
-        return ScipyStateSpace(self.A, self.B, self.C, self.D)
-
-
 def _check_positive(name: str, value: float, allow_zero: bool = False) -> float:
     value = float(value)
     ok = value >= 0.0 if allow_zero else value > 0.0
@@ -303,6 +228,60 @@ def second_order_matrices(T, inertia, mu, b, k, c, kt, ct, csky, cg):
     return M, C, K, K_r, C_r
 
 
+#: Per-corner values of :class:`ModelCorner`, whether 0 is allowed, in check order.
+_CORNER_CHECKS = (
+    ("unsprung_mass_kg", False),
+    ("k_npm", True),
+    ("c_nspm", True),
+    ("b_kg", True),
+    ("tyre_k_npm", False),
+    ("tyre_c_nspm", True),
+    ("skyhook_c_nspm", True),
+    ("groundhook_c_nspm", True),
+)
+
+
+def _check_model_inputs(m_body, iyy, ixx, body_dofs, corners):
+    """Arguments of :func:`linear_vehicle_model`, checked: ``body_dofs``, ``corners`` (as
+    tuples) and the body mass and inertias (as floats)."""
+    body_dofs = tuple(body_dofs)
+    allowed = set(BODY_DOFS.values())
+    if body_dofs not in allowed:
+        raise ValueError(
+            f"linear model 'body_dofs': {body_dofs!r} is not allowed "
+            "(must be ('heave',), ('heave', 'pitch') or ('heave', 'pitch', 'roll'))"
+        )
+    corners = tuple(corners)
+    if not corners:
+        raise ValueError("linear model 'corners': () is not allowed (need at least one corner)")
+    m_body = _check_positive("body_mass_kg", m_body)
+    iyy = _check_positive("pitch_inertia_kgm2", iyy, allow_zero=True)
+    ixx = _check_positive("roll_inertia_kgm2", ixx, allow_zero=True)
+    if "pitch" in body_dofs:
+        _check_positive("pitch_inertia_kgm2", iyy)
+    if "roll" in body_dofs:
+        _check_positive("roll_inertia_kgm2", ixx)
+    for i, cn in enumerate(corners):
+        for key, allow_zero in _CORNER_CHECKS:
+            _check_positive(f"corners[{i}].{key}", getattr(cn, key), allow_zero=allow_zero)
+    return body_dofs, corners, m_body, iyy, ixx
+
+
+def _add_anti_roll(K: np.ndarray, corners, E: np.ndarray, bars) -> None:
+    """Add anti-roll bars ``(i, j, k_phi)`` to ``K`` in place: ``k_phi d d^T`` with
+    ``d = (E_i - E_j) / (y_i - y_j)`` (the roll angle of the two corners' travels)."""
+    for i, j, k_phi in bars:
+        _check_positive("anti_roll_nm_per_rad", k_phi, allow_zero=True)
+        span = float(corners[i].y_m - corners[j].y_m)
+        if span == 0.0:
+            raise ValueError(
+                f"linear model 'anti_roll_nm_per_rad': corners {i} and {j} are not allowed "
+                "(they must be on opposite sides)"
+            )
+        d = (E[i] - E[j]) / span
+        K += k_phi * np.outer(d, d)
+
+
 def linear_vehicle_model(
     body_mass_kg: float,
     corners: Sequence[ModelCorner],
@@ -343,33 +322,9 @@ def linear_vehicle_model(
     the kernels (:mod:`suspension_sim.model.elements`) with their linear coefficients;
     :func:`suspension_sim.model.kernel_params.pack_vehicle` packs the inverse of this ``M``.
     """
-    body_dofs = tuple(body_dofs)
-    allowed = set(BODY_DOFS.values())
-    if body_dofs not in allowed:
-        raise ValueError(
-            f"linear model 'body_dofs': {body_dofs!r} is not allowed "
-            "(must be ('heave',), ('heave', 'pitch') or ('heave', 'pitch', 'roll'))"
-        )
-    corners = tuple(corners)
-    if not corners:
-        raise ValueError("linear model 'corners': () is not allowed (need at least one corner)")
-    m_body = _check_positive("body_mass_kg", body_mass_kg)
-    iyy = _check_positive("pitch_inertia_kgm2", pitch_inertia_kgm2, allow_zero=True)
-    ixx = _check_positive("roll_inertia_kgm2", roll_inertia_kgm2, allow_zero=True)
-    if "pitch" in body_dofs:
-        _check_positive("pitch_inertia_kgm2", iyy)
-    if "roll" in body_dofs:
-        _check_positive("roll_inertia_kgm2", ixx)
-    for i, cn in enumerate(corners):
-        _check_positive(f"corners[{i}].unsprung_mass_kg", cn.unsprung_mass_kg)
-        _check_positive(f"corners[{i}].k_npm", cn.k_npm, allow_zero=True)
-        _check_positive(f"corners[{i}].c_nspm", cn.c_nspm, allow_zero=True)
-        _check_positive(f"corners[{i}].b_kg", cn.b_kg, allow_zero=True)
-        _check_positive(f"corners[{i}].tyre_k_npm", cn.tyre_k_npm)
-        _check_positive(f"corners[{i}].tyre_c_nspm", cn.tyre_c_nspm, allow_zero=True)
-        _check_positive(f"corners[{i}].skyhook_c_nspm", cn.skyhook_c_nspm, allow_zero=True)
-        _check_positive(f"corners[{i}].groundhook_c_nspm", cn.groundhook_c_nspm, allow_zero=True)
-
+    body_dofs, corners, m_body, iyy, ixx = _check_model_inputs(
+        body_mass_kg, pitch_inertia_kgm2, roll_inertia_kgm2, body_dofs, corners
+    )
     nb = len(body_dofs)
     nw = len(corners)
     T = np.zeros((nw, nb))
@@ -384,16 +339,7 @@ def linear_vehicle_model(
         T, np.array([inertia[d] for d in body_dofs]), *per_corner
     )
     E = travel_rows(T)
-    for i, j, k_phi in anti_roll_nm_per_rad:
-        _check_positive("anti_roll_nm_per_rad", k_phi, allow_zero=True)
-        span = float(corners[i].y_m - corners[j].y_m)
-        if span == 0.0:
-            raise ValueError(
-                f"linear model 'anti_roll_nm_per_rad': corners {i} and {j} are not allowed "
-                "(they must be on opposite sides)"
-            )
-        d = (E[i] - E[j]) / span
-        K += k_phi * np.outer(d, d)
+    _add_anti_roll(K, corners, E, anti_roll_nm_per_rad)
 
     dof_names = tuple(f"body_{d}" for d in body_dofs) + tuple(f"wheel_{c.name}" for c in corners)
     return LinearModel(
@@ -582,144 +528,24 @@ def linear_model(vehicle, *, linearise: bool = False) -> LinearModel:
     )
 
 
-def state_space_from_model(model: LinearModel, outputs: Sequence[str] | None = None) -> StateSpace:
-    """State-space matrices of a :class:`LinearModel`.
-
-    States ``z_<dof>`` then ``zdot_<dof>`` (``z_body_heave``, ``z_body_pitch``
-    [rad], ..., ``z_wheel_<corner>``); inputs ``z_road_<corner>`` (m) then
-    ``zdot_road_<corner>`` (m/s).
-
-    Outputs (all available by default, or the subset ``outputs``):
-
-    - ``body_acc`` heave acceleration at the CG, m/s^2; ``pitch_acc``,
-      ``roll_acc`` rad/s^2 (when those dofs exist);
-    - ``body_acc<sfx>``: vertical body acceleration above each corner
-      (only when there is more than one corner);
-    - ``travel<sfx>`` m, ``travel_rate<sfx>`` m/s;
-    - ``tyre_force<sfx>``: dynamic tyre force, N;
-    - ``wheel_acc<sfx>`` m/s^2;
-    - ``body_z`` m, ``pitch`` rad, ``roll`` rad, ``wheel_z<sfx>`` m.
-
-    ``<sfx>`` is each corner's :meth:`ModelCorner.signal_suffix` (none for a
-    quarter car; ``_f``/``_r`` and ``_fl``... for vehicles from
-    :mod:`suspension_sim.model.vehicle`).
-    """
-    M, Cm, K, Kr, Cr = model.M, model.C, model.K, model.K_r, model.C_r
-    nd, nw, nb = model.n_dof, model.n_wheels, len(model.body_dofs)
-    Minv = np.linalg.inv(M)
-    A = np.zeros((2 * nd, 2 * nd))
-    A[:nd, nd:] = np.eye(nd)
-    A[nd:, :nd] = -Minv @ K
-    A[nd:, nd:] = -Minv @ Cm
-    B = np.zeros((2 * nd, 2 * nw))
-    B[nd:, :nw] = Minv @ Kr
-    B[nd:, nw:] = Minv @ Cr
-    acc_C = A[nd:]  # q'' = acc_C x + acc_D u
-    acc_D = B[nd:]
-    zero_d = np.zeros(2 * nw)
-
-    rows: dict[str, tuple[np.ndarray, np.ndarray]] = {}
-    names = [c.name for c in model.corners]
-    sfx = [c.signal_suffix(nw) for c in model.corners]
-    dof_idx = {d: i for i, d in enumerate(model.body_dofs)}
-    rows["body_acc"] = (acc_C[0], acc_D[0])
-    if "pitch" in dof_idx:
-        rows["pitch_acc"] = (acc_C[dof_idx["pitch"]], acc_D[dof_idx["pitch"]])
-    if "roll" in dof_idx:
-        rows["roll_acc"] = (acc_C[dof_idx["roll"]], acc_D[dof_idx["roll"]])
-    if nw > 1:
-        for i, n in enumerate(sfx):
-            rows[f"body_acc{n}"] = (model.T_body[i] @ acc_C[:nb], model.T_body[i] @ acc_D[:nb])
-    for i, n in enumerate(sfx):
-        c_row = np.concatenate([model.E_travel[i], np.zeros(nd)])
-        rows[f"travel{n}"] = (c_row, zero_d)
-    for i, n in enumerate(sfx):
-        c_row = np.concatenate([np.zeros(nd), model.E_travel[i]])
-        rows[f"travel_rate{n}"] = (c_row, zero_d)
-    for i, (n, cn) in enumerate(zip(sfx, model.corners, strict=True)):
-        ct = cn.tyre_c_nspm + cn.groundhook_c_nspm  # the contact force of eq. 4
-        c_row = np.zeros(2 * nd)
-        c_row[nb + i] = -cn.tyre_k_npm
-        c_row[nd + nb + i] = -ct
-        d_row = np.zeros(2 * nw)
-        d_row[i] = cn.tyre_k_npm
-        d_row[nw + i] = ct
-        rows[f"tyre_force{n}"] = (c_row, d_row)
-    for i, n in enumerate(sfx):
-        rows[f"wheel_acc{n}"] = (acc_C[nb + i], acc_D[nb + i])
-    disp_names = {"heave": "body_z", "pitch": "pitch", "roll": "roll"}
-    for d, j in dof_idx.items():
-        c_row = np.zeros(2 * nd)
-        c_row[j] = 1.0
-        rows[disp_names[d]] = (c_row, zero_d)
-    for i, n in enumerate(sfx):
-        c_row = np.zeros(2 * nd)
-        c_row[nb + i] = 1.0
-        rows[f"wheel_z{n}"] = (c_row, zero_d)
-
-    if outputs is None:
-        outputs = list(rows)
-    for o in outputs:
-        if o not in rows:
-            raise ValueError(f"output {o!r} is not allowed (must be one of {', '.join(rows)})")
-    Cy = np.array([rows[o][0] for o in outputs])
-    Dy = np.array([rows[o][1] for o in outputs])
-    state_names = tuple(f"z_{d}" for d in model.dof_names) + tuple(
-        f"zdot_{d}" for d in model.dof_names
-    )
-    input_names = tuple(f"z_road_{n}" for n in names) + tuple(f"zdot_road_{n}" for n in names)
-    return StateSpace(
-        A=A,
-        B=B,
-        C=Cy,
-        D=Dy,
-        state_names=state_names,
-        input_names=input_names,
-        output_names=tuple(outputs),
-        wheel_names=tuple(names),
-        wheel_x_m=np.array([c.x_m for c in model.corners], dtype=float),
-        wheel_tracks=tuple(c.track for c in model.corners),
-    )
-
-
-def stack_state_spaces(systems: Sequence[StateSpace]) -> StateSpace:
-    """Stack systems with identical signal names into one batched :class:`StateSpace`.
-
-    The result has ``A`` of shape (ndesign, n, n) etc.; every stationary-response
-    function accepts it and returns one result per design.
-    """
-    systems = list(systems)
-    if not systems:
-        raise ValueError("stack_state_spaces 'systems': [] is not allowed (need at least one)")
-    s0 = systems[0]
-    for i, s in enumerate(systems[1:], 1):
-        if (
-            s.state_names != s0.state_names
-            or s.input_names != s0.input_names
-            or s.output_names != s0.output_names
-            or s.wheel_tracks != s0.wheel_tracks
-            or not np.array_equal(s.wheel_x_m, s0.wheel_x_m)
-        ):
-            raise ValueError(
-                f"stack_state_spaces 'systems[{i}]': signals or wheel geometry differ from "
-                "systems[0] (must be identical)"
-            )
-    return StateSpace(
-        A=np.stack([s.A for s in systems]),
-        B=np.stack([s.B for s in systems]),
-        C=np.stack([s.C for s in systems]),
-        D=np.stack([s.D for s in systems]),
-        state_names=s0.state_names,
-        input_names=s0.input_names,
-        output_names=s0.output_names,
-        wheel_names=s0.wheel_names,
-        wheel_x_m=s0.wheel_x_m,
-        wheel_tracks=s0.wheel_tracks,
-    )
-
-
 #: outputs of :func:`quarter_car_state_space_batch`, in order
 QUARTER_BATCH_OUTPUTS = ("body_acc", "travel", "tyre_force", "travel_rate", "wheel_acc")
+
+
+def _check_quarter_batch(arrs) -> None:
+    """The broadcast arrays of :func:`quarter_car_state_space_batch`: finite, positive (the
+    damper, tyre damper, inerter and anchored dampers may be 0)."""
+    names = ("sprung_mass_kg", "unsprung_mass_kg", "k_npm", "c_nspm", "tyre_k_npm")
+    for name, a in zip(names, arrs[:5], strict=True):
+        if not np.all(np.isfinite(a)) or np.any(a < 0) or (name != "c_nspm" and np.any(a <= 0)):
+            bad = a[~(np.isfinite(a) & (a > 0 if name != "c_nspm" else a >= 0))].ravel()[0]
+            limit = ">= 0" if name == "c_nspm" else "> 0"
+            raise ValueError(f"quarter car '{name}': {bad!r} is not allowed (must be {limit})")
+    rest = ("tyre_c_nspm", "b_kg", "skyhook_c_nspm", "groundhook_c_nspm")
+    for name, a in zip(rest, arrs[5:], strict=True):
+        if not np.all(np.isfinite(a) & (a >= 0)):
+            bad = a[~(np.isfinite(a) & (a >= 0))].ravel()[0]
+            raise ValueError(f"quarter car '{name}': {bad!r} is not allowed (must be >= 0)")
 
 
 def quarter_car_state_space_batch(
@@ -744,31 +570,13 @@ def quarter_car_state_space_batch(
     given = (sprung_mass_kg, unsprung_mass_kg, k_npm, c_nspm, tyre_k_npm, tyre_c_nspm, b_kg,
              skyhook_c_nspm, groundhook_c_nspm)  # fmt: skip
     arrs = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in given))
+    _check_quarter_batch(arrs)
     ms, mu, k, c, kt, ct0, b, csky, cg = arrs
-    names = ("sprung_mass_kg", "unsprung_mass_kg", "k_npm", "c_nspm", "tyre_k_npm")
-    for name, a in zip(names, arrs[:5], strict=True):
-        if not np.all(np.isfinite(a)) or np.any(a < 0) or (name != "c_nspm" and np.any(a <= 0)):
-            bad = a[~(np.isfinite(a) & (a > 0 if name != "c_nspm" else a >= 0))].ravel()[0]
-            limit = ">= 0" if name == "c_nspm" else "> 0"
-            raise ValueError(f"quarter car '{name}': {bad!r} is not allowed (must be {limit})")
-    for name, a in (("tyre_c_nspm", ct0), ("b_kg", b), ("skyhook_c_nspm", csky),
-                    ("groundhook_c_nspm", cg)):  # fmt: skip
-        if not np.all(np.isfinite(a) & (a >= 0)):
-            bad = a[~(np.isfinite(a) & (a >= 0))].ravel()[0]
-            raise ValueError(f"quarter car '{name}': {bad!r} is not allowed (must be >= 0)")
     shape = ms.shape
     M, Cm, K, Kr, Cr = second_order_matrices(
         np.ones((1, 1)), ms[..., None], *(a[..., None] for a in (mu, b, k, c, kt, ct0, csky, cg))
     )
-    Minv = np.linalg.inv(M)
-    A = np.zeros(shape + (4, 4))
-    A[..., 0, 2] = 1.0
-    A[..., 1, 3] = 1.0
-    A[..., 2:, :2] = -Minv @ K
-    A[..., 2:, 2:] = -Minv @ Cm
-    B = np.zeros(shape + (4, 2))
-    B[..., 2:, 0] = (Minv @ Kr)[..., 0]
-    B[..., 2:, 1] = (Minv @ Cr)[..., 0]
+    A, B = first_order(M, Cm, K, Kr, Cr)
     ct = Cr[..., 1, 0]  # tyre damper and ground hook side by side (eq. 4)
     C = np.zeros(shape + (5, 4))
     D = np.zeros(shape + (5, 2))
@@ -780,15 +588,8 @@ def quarter_car_state_space_batch(
     C[..., 3, 2], C[..., 3, 3] = 1.0, -1.0
     C[..., 4, :] = A[..., 3, :]
     D[..., 4, :] = B[..., 3, :]
+    states = ("z_body_heave", "z_wheel_corner", "zdot_body_heave", "zdot_wheel_corner")
+    inputs = ("z_road_corner", "zdot_road_corner")
     return StateSpace(
-        A=A,
-        B=B,
-        C=C,
-        D=D,
-        state_names=("z_body_heave", "z_wheel_corner", "zdot_body_heave", "zdot_wheel_corner"),
-        input_names=("z_road_corner", "zdot_road_corner"),
-        output_names=QUARTER_BATCH_OUTPUTS,
-        wheel_names=("corner",),
-        wheel_x_m=np.zeros(1),
-        wheel_tracks=("centre",),
+        A, B, C, D, states, inputs, QUARTER_BATCH_OUTPUTS, ("corner",), np.zeros(1), ("centre",)
     )

@@ -1,6 +1,6 @@
 """Frequency responses and modes of the linear vehicle models.
 
-All functions take a :class:`~suspension_sim.linear.models.StateSpace`
+All functions take a :class:`~suspension_sim.linear.systems.StateSpace`
 (optionally batched over designs: leading dimensions on ``A``, ``B``, ``C``,
 ``D``) and frequencies in Hz.
 """
@@ -12,7 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from suspension_sim.linear.models import LinearModel, StateSpace
+from suspension_sim.linear.models import LinearModel
+from suspension_sim.linear.systems import StateSpace
 
 #: frequencies per block when evaluating responses (bounds memory for batches)
 _CHUNK = 512

@@ -42,8 +42,9 @@ import numpy as np
 from scipy.integrate import simpson
 from scipy.linalg import solve_continuous_lyapunov
 
-from suspension_sim.linear.models import G_MPS2, StateSpace
+from suspension_sim.linear.models import G_MPS2
 from suspension_sim.linear.response import track_frequency_response, wheel_delays_s
+from suspension_sim.linear.systems import StateSpace
 
 N0_CPM = 0.1  #: ISO 8608 reference spatial frequency, cycles/m
 DEFAULT_BAND_M = (0.2, 90.0)  #: wavelength band of the road generator, m
