@@ -137,6 +137,16 @@ def _nondecreasing(r: _Reader, key: str, xs, unit: str) -> None:
             )
 
 
+def _force_table(r: _Reader, key: str, unit: str) -> tuple[tuple[float, ...], ...]:
+    """The points ``key`` (strictly increasing, in ``unit``) and ``force_n`` of a table."""
+    x = r.table(key, unit)
+    f = r.table("force_n", "N")
+    if len(x) != len(f):
+        raise _fail(r.p("force_n"), list(f), f"must have as many points as {key} ({len(x)})")
+    _strictly_increasing(r, key, x, unit)
+    return x, f
+
+
 def _parse_spring(r: _Reader) -> Spring:
     kind = r.string("type", choices=("linear", "piecewise", "table"))
     if kind == "linear":
@@ -149,13 +159,7 @@ def _parse_spring(r: _Reader) -> Spring:
         rk = r.number("rebound_k_npm", gt=0, unit="N/m") if math.isfinite(rc) else 0.0
         s = PiecewiseSpring(k, bc, bk, rc, rk)
     else:
-        d = r.table("deflection_m", "m")
-        f = r.table("force_n", "N")
-        if len(d) != len(f):
-            raise _fail(
-                r.p("force_n"), list(f), f"must have as many points as deflection_m ({len(d)})"
-            )
-        _strictly_increasing(r, "deflection_m", d, "m")
+        d, f = _force_table(r, "deflection_m", "m")
         for i in range(1, len(f)):
             if not f[i] > f[i - 1]:
                 raise _fail(
@@ -181,13 +185,7 @@ def _parse_damper(r: _Reader) -> Damper:
             r.number("c_comp_nspm", ge=0, unit="N s/m"), r.number("c_ext_nspm", ge=0, unit="N s/m")
         )
     else:
-        v = r.table("velocity_mps", "m/s")
-        f = r.table("force_n", "N")
-        if len(v) != len(f):
-            raise _fail(
-                r.p("force_n"), list(f), f"must have as many points as velocity_mps ({len(v)})"
-            )
-        _strictly_increasing(r, "velocity_mps", v, "m/s")
+        v, f = _force_table(r, "velocity_mps", "m/s")
         _nondecreasing(r, "force_n", f, "N")
         for i, (vi, fi) in enumerate(zip(v, f, strict=True)):
             if vi * fi < 0.0:
@@ -250,22 +248,9 @@ def split_variant(spec: str | Path) -> tuple[str, str | None]:
     return text, None
 
 
-def vehicle_from_dict(
-    data: Mapping[str, Any], *, name: str | None = None, variant: str | None = None
-) -> Vehicle:
-    """Build and validate a :class:`Vehicle` from the contents of a vehicle file.
-
-    Parameters
-    ----------
-    data : mapping
-        Parsed YAML (see docs/models.md, "Vehicle files").
-    name : str, optional
-        Name to report; defaults to ``data['name']``.
-    variant : str, optional
-        Name of an entry of ``data['variants']`` to apply; defaults to
-        ``data['default_variant']`` if present.
-    """
-    top = _Reader(data, "")
+def _apply_variant(top: _Reader, data: Mapping[str, Any], variant: str | None):
+    """``top`` with ``variant`` (or the file's ``default_variant``) merged in; returns the
+    reader of the merged data, the variant applied and the names of all variants."""
     variants = top.raw("variants", {})
     if not isinstance(variants, Mapping):
         raise _fail("variants", variants, "must be a mapping of variant names to overrides")
@@ -274,31 +259,25 @@ def vehicle_from_dict(
         variant = str(top.raw("default_variant"))
     else:
         top.used.add("default_variant")
-    if variant is not None:
-        if variant not in variant_names:
-            raise _fail(
-                "variant",
-                variant,
-                "must be one of "
-                + (", ".join(variant_names) if variant_names else "(no variants)"),
-            )
-        over = {str(k): v for k, v in variants.items()}[variant]
-        if not isinstance(over, Mapping):
-            raise _fail(f"variants.{variant}", over, "must be a mapping of overrides")
-        data = deep_merge({k: v for k, v in data.items() if k != "variants"}, over)
-        data["variants"] = variants
-        top = _Reader(data, "")
-        top.used.update({"variants", "default_variant"})
+    if variant is None:
+        return top, None, variant_names
+    if variant not in variant_names:
+        raise _fail(
+            "variant",
+            variant,
+            "must be one of " + (", ".join(variant_names) if variant_names else "(no variants)"),
+        )
+    over = {str(k): v for k, v in variants.items()}[variant]
+    if not isinstance(over, Mapping):
+        raise _fail(f"variants.{variant}", over, "must be a mapping of overrides")
+    data = deep_merge({k: v for k, v in data.items() if k != "variants"}, over)
+    data["variants"] = variants
+    top = _Reader(data, "")
+    top.used.update({"variants", "default_variant"})
+    return top, variant, variant_names
 
-    model = top.string("model", choices=MODELS)
-    vname = top.string("name", name or "vehicle")
-    if name is not None:
-        vname = name
-    source = top.string("source", "")
-    description = top.string("description", "")
-    g = top.number("gravity_mps2", GRAVITY_MPS2, gt=0, unit="m/s^2")
 
-    br = top.sub("body")
+def _parse_body(br: _Reader, model: str) -> Body:
     mass = br.number("mass_kg", gt=0, unit="kg")
     if model == "quarter":
         body = Body(mass)
@@ -319,14 +298,17 @@ def vehicle_from_dict(
                 br.number("track_rear_m", gt=0, unit="m"),
             )
     br.done()
+    return body
 
-    names = CORNER_NAMES[model]
+
+def _parse_corners(top: _Reader, model: str) -> tuple[Corner, ...]:
+    """The corners of ``model``, each ``corner_defaults`` with its own keys merged in."""
     defaults = top.raw("corner_defaults", {})
     if not isinstance(defaults, Mapping):
         raise _fail("corner_defaults", defaults, "must be a mapping of corner keys")
     cr = top.sub("corners", {})
     corners = []
-    for n in names:
+    for n in CORNER_NAMES[model]:
         own = cr.raw(n, {})
         if not isinstance(own, Mapping):
             raise _fail(cr.p(n), own, "must be a mapping of corner keys")
@@ -335,7 +317,34 @@ def vehicle_from_dict(
             raise ValueError(f"vehicle 'corners.{n}': missing (required key for a {model} car)")
         corners.append(_parse_corner(_Reader(merged, f"corners.{n}"), n))
     cr.done()
+    return tuple(corners)
 
+
+def vehicle_from_dict(
+    data: Mapping[str, Any], *, name: str | None = None, variant: str | None = None
+) -> Vehicle:
+    """Build and validate a :class:`Vehicle` from the contents of a vehicle file.
+
+    Parameters
+    ----------
+    data : mapping
+        Parsed YAML (see docs/models.md, "Vehicle files").
+    name : str, optional
+        Name to report; defaults to ``data['name']``.
+    variant : str, optional
+        Name of an entry of ``data['variants']`` to apply; defaults to
+        ``data['default_variant']`` if present.
+    """
+    top, variant, variant_names = _apply_variant(_Reader(data, ""), data, variant)
+    model = top.string("model", choices=MODELS)
+    vname = top.string("name", name or "vehicle")
+    if name is not None:
+        vname = name
+    source = top.string("source", "")
+    description = top.string("description", "")
+    g = top.number("gravity_mps2", GRAVITY_MPS2, gt=0, unit="m/s^2")
+    body = _parse_body(top.sub("body"), model)
+    corners = _parse_corners(top, model)
     cd = top.raw("controller_defaults", {})
     if not isinstance(cd, Mapping):
         raise _fail("controller_defaults", cd, "must be a mapping of gain names to numbers")
@@ -347,7 +356,7 @@ def vehicle_from_dict(
         name=vname if variant is None else f"{vname}:{variant}",
         model=model,
         body=body,
-        corners=tuple(corners),
+        corners=corners,
         gravity_mps2=g,
         source=source,
         description=description,
