@@ -25,6 +25,7 @@ See docs/linear-analysis.md.
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Callable, Sequence
 
 import numpy as np
@@ -199,14 +200,7 @@ def stationary_performance_index(
 
 
 def quarter_car_performance_index(
-    sprung_mass_kg,
-    unsprung_mass_kg,
-    k_npm,
-    c_nspm,
-    tyre_k_npm,
-    tyre_c_nspm=0.0,
-    b_kg=0.0,
-    *,
+    *design,
     gd_n0_m3: float,
     waviness: float = 2.0,
     speed_mps: float,
@@ -215,25 +209,29 @@ def quarter_car_performance_index(
     method: str = "frequency",
     gravity_mps2: float = G_MPS2,
     n_freq: int | None = None,
+    **design_by_name,
 ) -> PerformanceIndex:
     """Verros et al. 2005 eq. 8 for many quarter-car designs at once (arrays broadcast).
 
     The vectorised form of :func:`stationary_performance_index`: one batched
-    state space (:func:`quarter_car_state_space_batch`), one frequency-domain
-    integration (or one Lyapunov solve per design) for all designs. Returns
-    arrays ``J1, J2, J3, J`` of the broadcast shape.
+    state space (:func:`quarter_car_state_space_batch`, whose parameters ``design``
+    are, by position or by name: ``sprung_mass_kg, unsprung_mass_kg, k_npm, c_nspm,
+    tyre_k_npm, tyre_c_nspm=0, b_kg=0``), one frequency-domain integration (or one
+    Lyapunov solve per design) for all designs. Returns arrays ``J1, J2, J3, J`` of the
+    broadcast shape.
     """
-    ss = quarter_car_state_space_batch(
-        sprung_mass_kg, unsprung_mass_kg, k_npm, c_nspm, tyre_k_npm, tyre_c_nspm, b_kg
-    ).select_outputs(["body_acc", "travel", "tyre_force"])
+    car = inspect.signature(quarter_car_state_space_batch).bind(*design, **design_by_name)
+    ss = quarter_car_state_space_batch(*car.args, **car.kwargs).select_outputs(
+        ["body_acc", "travel", "tyre_force"]
+    )
     var = _variances(ss, gd_n0_m3, waviness, speed_mps, band_m, method, n_freq, None)
     shape = ss.A.shape[:-2]
     return performance_index_from_variances(
         var[..., 0],
         var[..., 1],
         var[..., 2],
-        np.broadcast_to(np.asarray(sprung_mass_kg, dtype=float), shape),
-        np.broadcast_to(np.asarray(k_npm, dtype=float), shape),
+        np.broadcast_to(np.asarray(car.arguments["sprung_mass_kg"], dtype=float), shape),
+        np.broadcast_to(np.asarray(car.arguments["k_npm"], dtype=float), shape),
         weights,
         gravity_mps2=gravity_mps2,
     )

@@ -34,6 +34,7 @@ on the generator's default band 0.2-90 m they differ by the energy outside it.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -242,20 +243,23 @@ def _auto_n_freq(ss: StateSpace, f1: float, f2: float) -> int:
     return int(min(max(n, 1025), 2**17 + 1)) | 1
 
 
-def stationary_rms(
-    ss: StateSpace,
-    gd_n0_m3: float,
-    waviness: float,
-    speed_mps: float,
-    band_m: Sequence[float] = DEFAULT_BAND_M,
-    coherence: float | Callable | None = None,
-    n_freq: int | None = None,
-    n0_cpm: float = N0_CPM,
-) -> np.ndarray:
-    """Stationary RMS of every output: square root of :func:`stationary_variance`."""
-    return np.sqrt(
-        stationary_variance(ss, gd_n0_m3, waviness, speed_mps, band_m, coherence, n_freq, n0_cpm)
-    )
+def _rms_of(variance: Callable, name: str, doc: str) -> Callable:
+    """The square root of ``variance``, with its arguments (``inspect.signature`` too)."""
+
+    @functools.wraps(variance)
+    def rms(*args, **kwargs) -> np.ndarray:
+        return np.sqrt(variance(*args, **kwargs))
+
+    rms.__name__ = rms.__qualname__ = name
+    rms.__doc__ = doc
+    return rms
+
+
+stationary_rms = _rms_of(
+    stationary_variance,
+    "stationary_rms",
+    "Stationary RMS of every output: square root of :func:`stationary_variance`.",
+)
 
 
 # ---------------------------------------------------------------------------
@@ -337,6 +341,28 @@ class RoadRateSystem:
     dc_zero: np.ndarray | None = None
 
 
+def _with_delay_states(A, C, Btot, delays) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``A, B, C`` of the vehicle (``A``, ``Btot``, ``C``) extended by the Pade states of
+    each delay ``(a_vx, c_vx, a_d, b_d, track)`` of :func:`road_rate_system`."""
+    n, p, nt = A.shape[0], C.shape[0], Btot.shape[1]
+    nx = n + sum(a.shape[0] for _, _, a, _, _ in delays)
+    At = np.zeros((nx, nx))
+    At[:n, :n] = A
+    Bt = np.zeros((nx, nt))
+    Bt[:n] = Btot
+    Ct = np.zeros((p, nx))
+    Ct[:, :n] = C
+    s = n
+    for a_vx, c_vx, a_d, b_d, k in delays:
+        m = a_d.shape[0]
+        At[:n, s : s + m] = a_vx
+        At[s : s + m, s : s + m] = a_d
+        Bt[s : s + m, k] = b_d
+        Ct[:, s : s + m] = c_vx
+        s += m
+    return At, Bt, Ct
+
+
 def road_rate_system(
     ss: StateSpace,
     speed_mps: float,
@@ -386,8 +412,7 @@ def road_rate_system(
                 Btot[:, k] += bd_i
                 Dtot[:, k] += dd_i
                 continue
-            wT = 2 * math.pi * float(pade_max_hz) * tau[i]
-            sections = max(1, math.ceil(wT / 2.0))
+            sections = max(1, math.ceil(2 * math.pi * float(pade_max_hz) * tau[i] / 2.0))
             a_d, b_d, c_d, d_d = pade_delay(tau[i], pade_order, sections)
             ce = c_d @ np.linalg.inv(a_d)  # e_i = ce xi
             # vehicle <- xi: B_z,i ce + B_zd,i c_d ; outputs <- xi: D_z,i ce + D_zd,i c_d
@@ -396,23 +421,28 @@ def road_rate_system(
             Btot[:, k] += bd_i * d_d[0, 0]
             Dtot[:, k] += dd_i * d_d[0, 0]
             state_cols_from_delay.append((a_vx, c_vx, a_d, b_d[:, 0], k))
-    nx = n + sum(a.shape[0] for _, _, a, _, _ in state_cols_from_delay)
-    At = np.zeros((nx, nx))
-    At[:n, :n] = A
-    Bt = np.zeros((nx, len(tracks)))
-    Bt[:n] = Btot
-    Ct = np.zeros((p, nx))
-    Ct[:, :n] = C
-    s = n
-    for a_vx, c_vx, a_d, b_d, k in state_cols_from_delay:
-        m = a_d.shape[0]
-        At[:n, s : s + m] = a_vx
-        At[s : s + m, s : s + m] = a_d
-        Bt[s : s + m, k] = b_d
-        Ct[:, s : s + m] = c_vx
-        s += m
+    At, Bt, Ct = _with_delay_states(A, C, Btot, state_cols_from_delay)
     dc_zero = np.all(np.abs(dc) <= 1e-9 * dc_scale[:, None] + 1e-300, axis=1)
     return RoadRateSystem(At, Bt, Ct, Dtot, dc, tracks, dc_zero)
+
+
+def _white_road_rate_variance(rr: RoadRateSystem, W0: float, g: float, f_max_hz) -> np.ndarray:
+    """Output variances of ``rr`` under white track road rates of intensity ``W0`` and
+    coherence ``g`` (:func:`stationary_variance_lyapunov`)."""
+    nt = len(rr.tracks)
+    W = W0 * (np.eye(nt) if nt == 1 else np.array([[1.0, g], [g, 1.0]]))
+    P = solve_continuous_lyapunov(rr.A, -rr.B @ W @ rr.B.T)
+    var = np.einsum("ij,jk,ik->i", rr.C, P, rr.C)
+    feed = np.any(np.abs(rr.D) > 0.0, axis=1)
+    if np.any(feed):
+        cb = rr.C @ rr.B
+        cross = np.diag(cb @ W @ rr.D.T)  # (CBWD^T + DWB^TC^T)/2 on the diagonal
+        white = np.diag(rr.D @ W @ rr.D.T)
+        if f_max_hz is None:
+            var = np.where(feed, np.inf, var)
+        else:
+            var = var + np.where(feed, cross + 2.0 * float(f_max_hz) * white, 0.0)
+    return np.where(rr.dc_zero, var, np.inf)
 
 
 def stationary_variance_lyapunov(
@@ -462,39 +492,15 @@ def stationary_variance_lyapunov(
             ss.wheel_names, ss.wheel_x_m, ss.wheel_tracks,
         )  # fmt: skip
         rr = road_rate_system(sd, speed_mps, pade_order, pade_max_hz)
-        nt = len(rr.tracks)
-        W = W0 * (np.eye(nt) if nt == 1 else np.array([[1.0, g], [g, 1.0]]))
-        P = solve_continuous_lyapunov(rr.A, -rr.B @ W @ rr.B.T)
-        var = np.einsum("ij,jk,ik->i", rr.C, P, rr.C)
-        feed = np.any(np.abs(rr.D) > 0.0, axis=1)
-        if np.any(feed):
-            cb = rr.C @ rr.B
-            cross = np.diag(cb @ W @ rr.D.T)  # (CBWD^T + DWB^TC^T)/2 on the diagonal
-            white = np.diag(rr.D @ W @ rr.D.T)
-            if f_max_hz is None:
-                var = np.where(feed, np.inf, var)
-            else:
-                var = var + np.where(feed, cross + 2.0 * float(f_max_hz) * white, 0.0)
-        out[d] = np.where(rr.dc_zero, var, np.inf)
+        out[d] = _white_road_rate_variance(rr, W0, g, f_max_hz)
     return out.reshape(batch + (p,))
 
 
-def stationary_rms_lyapunov(
-    ss: StateSpace,
-    gd_n0_m3: float,
-    speed_mps: float,
-    coherence: float = 1.0,
-    f_max_hz: float | None = None,
-    pade_order: int = 4,
-    pade_max_hz: float = 40.0,
-    n0_cpm: float = N0_CPM,
-) -> np.ndarray:
-    """Square root of :func:`stationary_variance_lyapunov`."""
-    return np.sqrt(
-        stationary_variance_lyapunov(
-            ss, gd_n0_m3, speed_mps, coherence, f_max_hz, pade_order, pade_max_hz, n0_cpm
-        )
-    )
+stationary_rms_lyapunov = _rms_of(
+    stationary_variance_lyapunov,
+    "stationary_rms_lyapunov",
+    "Square root of :func:`stationary_variance_lyapunov`.",
+)
 
 
 # ---------------------------------------------------------------------------
