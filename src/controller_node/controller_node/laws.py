@@ -149,6 +149,17 @@ def coefficient_for_tension(f_n, v_rel_mps, c_min, c_max):
 
 
 @njit(cache=True)
+def ideal_tension(csky, c2, cg, meas, i):
+    """``Fc = csky v_body + c2 (v_body - v_wheel) - cg (v_wheel - v_road)`` of corner ``i``
+    (Verros et al. 2005, Fig. 1(c); :func:`skyhook_ideal_force`)."""
+    return (
+        csky * meas[i, BODY_VZ]
+        + c2 * meas[i, TRAVEL_RATE]
+        - cg * (meas[i, WHEEL_VZ] - meas[i, ROAD_VZ])
+    )
+
+
+@njit(cache=True)
 def skyhook_ideal_force(gains, meas, out_force):
     """Ideal sky-hook and ground-hook reference as an active force (mode 2).
 
@@ -166,12 +177,7 @@ def skyhook_ideal_force(gains, meas, out_force):
     c2 = gains[IDEAL_C2]
     cg = gains[IDEAL_CG]
     for i in range(meas.shape[0]):
-        fc = (
-            csky * meas[i, BODY_VZ]
-            + c2 * meas[i, TRAVEL_RATE]
-            - cg * (meas[i, WHEEL_VZ] - meas[i, ROAD_VZ])
-        )
-        out_force[i] = -fc
+        out_force[i] = -ideal_tension(csky, c2, cg, meas, i)
 
 
 @njit(cache=True)
@@ -183,31 +189,36 @@ def skyhook_dual_coefficient(gains, meas, out_coef):
     ``c21`` when ``c2 <= c21`` (including every non-dissipative demand), ``c22`` when
     ``c2 >= c22``.
     """
-    c21 = gains[DUAL_C21]
-    c22 = gains[DUAL_C22]
     csky = gains[DUAL_CSKY]
     c2 = gains[DUAL_C2]
     cg = gains[DUAL_CG]
     for i in range(meas.shape[0]):
-        v_rel = meas[i, TRAVEL_RATE]
-        fc = csky * meas[i, BODY_VZ] + c2 * v_rel - cg * (meas[i, WHEEL_VZ] - meas[i, ROAD_VZ])
-        out_coef[i] = coefficient_for_tension(fc, v_rel, c21, c22)
+        fc = ideal_tension(csky, c2, cg, meas, i)
+        out_coef[i] = coefficient_for_tension(
+            fc, meas[i, TRAVEL_RATE], gains[DUAL_C21], gains[DUAL_C22]
+        )
 
 
 @njit(cache=True)
-def skyhook_onoff_coefficient(gains, meas, out_coef):
-    """Two-state (on-off) sky-hook, Karnopp, Crosby and Harwood 1974.
+def two_state_coefficient(gains, meas, col, opposed, out_coef):
+    """Two-state laws: ``c_max`` where ``meas[:, col] * v_rel > 0`` (``< 0`` if ``opposed``),
+    else ``c_min``.
 
-    ``c = c_max`` if ``v_body * v_rel > 0`` (the damper force ``-c v_rel`` on the body then
-    opposes the body velocity), else ``c_min``.
+    - on-off sky-hook (Karnopp, Crosby and Harwood 1974), ``col = BODY_VZ``: the damper force
+      ``-c v_rel`` on the body then opposes the body velocity;
+    - ground-hook (Sammier, Sename and Dugard 2003), ``col = WHEEL_VZ``, ``opposed``: the
+      damper force ``+c v_rel`` on the wheel then opposes the wheel velocity (the continuous
+      ground-hook is ``hybrid`` with ``alpha = 0``);
+    - ADD, the acceleration-driven damper (Savaresi and Spelta 2007, after Savaresi et al.
+      2005), ``col = BODY_AZ``: the damper force on the body then opposes the body
+      acceleration.
     """
     c_min = gains[G_C_MIN]
     c_max = gains[G_C_MAX]
     for i in range(meas.shape[0]):
-        if meas[i, BODY_VZ] * meas[i, TRAVEL_RATE] > 0.0:
-            out_coef[i] = c_max
-        else:
-            out_coef[i] = c_min
+        p = meas[i, col] * meas[i, TRAVEL_RATE]
+        on = p < 0.0 if opposed else p > 0.0
+        out_coef[i] = c_max if on else c_min
 
 
 @njit(cache=True)
@@ -223,23 +234,6 @@ def skyhook_continuous_coefficient(gains, meas, out_coef):
     for i in range(meas.shape[0]):
         f = csky * meas[i, BODY_VZ]
         out_coef[i] = coefficient_for_tension(f, meas[i, TRAVEL_RATE], c_min, c_max)
-
-
-@njit(cache=True)
-def groundhook_coefficient(gains, meas, out_coef):
-    """Two-state ground-hook (Sammier, Sename and Dugard 2003).
-
-    ``c = c_max`` if ``-v_wheel * v_rel > 0`` (the damper force ``+c v_rel`` on the wheel then
-    opposes the wheel velocity), else ``c_min``. The continuous ground-hook is ``hybrid`` with
-    ``alpha = 0``.
-    """
-    c_min = gains[G_C_MIN]
-    c_max = gains[G_C_MAX]
-    for i in range(meas.shape[0]):
-        if meas[i, WHEEL_VZ] * meas[i, TRAVEL_RATE] < 0.0:
-            out_coef[i] = c_max
-        else:
-            out_coef[i] = c_min
 
 
 @njit(cache=True)
@@ -269,22 +263,6 @@ def hybrid_coefficient(gains, meas, out_coef):
 
 
 @njit(cache=True)
-def add_coefficient(gains, meas, out_coef):
-    """Acceleration-driven damper, ADD (Savaresi and Spelta 2007, after Savaresi et al. 2005).
-
-    ``c = c_max`` if ``a_body * v_rel > 0`` (the damper force ``-c v_rel`` on the body then
-    opposes the body acceleration), else ``c_min``.
-    """
-    c_min = gains[G_C_MIN]
-    c_max = gains[G_C_MAX]
-    for i in range(meas.shape[0]):
-        if meas[i, BODY_AZ] * meas[i, TRAVEL_RATE] > 0.0:
-            out_coef[i] = c_max
-        else:
-            out_coef[i] = c_min
-
-
-@njit(cache=True)
 def sh_add_coefficient(gains, meas, out_coef):
     """Mixed sky-hook / ADD (Savaresi and Spelta 2007).
 
@@ -295,14 +273,12 @@ def sh_add_coefficient(gains, meas, out_coef):
     c_min = gains[G_C_MIN]
     c_max = gains[G_C_MAX]
     alpha = gains[SHADD_ALPHA_RADPS]
+    alpha2 = alpha * alpha
     for i in range(meas.shape[0]):
         vb = meas[i, BODY_VZ]
         ab = meas[i, BODY_AZ]
-        v_rel = meas[i, TRAVEL_RATE]
-        if ab * ab - alpha * alpha * vb * vb <= 0.0:
-            on = vb * v_rel > 0.0
-        else:
-            on = ab * v_rel > 0.0
+        slow = ab * ab - alpha2 * vb * vb <= 0.0
+        on = (vb if slow else ab) * meas[i, TRAVEL_RATE] > 0.0
         out_coef[i] = c_max if on else c_min
 
 
@@ -362,6 +338,39 @@ def pid_coefficient(gains, meas, dt_s, memory, out_coef):
 
 
 @njit(cache=True)
+def _check_command_arrays(law_id, gains, meas, memory, out_coef, out_force):
+    n = meas.shape[0]
+    if law_id < 0 or law_id >= N_LAWS:
+        raise ValueError("compute_command: unknown law_id")
+    if gains.shape[0] < N_GAINS[law_id]:
+        raise ValueError("compute_command: gains array too short for this law")
+    if meas.shape[1] < N_MEAS:
+        raise ValueError("compute_command: meas needs N_MEAS columns")
+    if memory.shape[0] < n or memory.shape[1] < N_MEMORY:
+        raise ValueError("compute_command: memory must have shape (n_corners, N_MEMORY)")
+    if out_coef.shape[0] < n or out_force.shape[0] < n:
+        raise ValueError("compute_command: out_coef and out_force need n_corners entries")
+
+
+@njit(cache=True)
+def _coefficient_law(law_id, gains, meas, dt_s, memory, out_coef):
+    """The coefficient (mode 1) law ``law_id`` into ``out_coef``, before clipping."""
+    if law_id == SKYHOOK_ONOFF or law_id == GROUNDHOOK or law_id == ADD:
+        col = BODY_VZ if law_id == SKYHOOK_ONOFF else WHEEL_VZ if law_id == GROUNDHOOK else BODY_AZ
+        two_state_coefficient(gains, meas, col, law_id == GROUNDHOOK, out_coef)
+    elif law_id == SKYHOOK_DUAL:
+        skyhook_dual_coefficient(gains, meas, out_coef)
+    elif law_id == SKYHOOK_CONTINUOUS:
+        skyhook_continuous_coefficient(gains, meas, out_coef)
+    elif law_id == HYBRID:
+        hybrid_coefficient(gains, meas, out_coef)
+    elif law_id == SH_ADD:
+        sh_add_coefficient(gains, meas, out_coef)
+    else:
+        pid_coefficient(gains, meas, dt_s, memory, out_coef)
+
+
+@njit(cache=True)
 def compute_command(law_id, gains, meas, dt_s, memory, out_coef, out_force):
     """Damper command of one control step for every corner.
 
@@ -394,16 +403,7 @@ def compute_command(law_id, gains, meas, dt_s, memory, out_coef, out_force):
     measurements give ``c_min``); in mode 2 a non-finite force is replaced by 0.
     """
     n = meas.shape[0]
-    if law_id < 0 or law_id >= N_LAWS:
-        raise ValueError("compute_command: unknown law_id")
-    if gains.shape[0] < N_GAINS[law_id]:
-        raise ValueError("compute_command: gains array too short for this law")
-    if meas.shape[1] < N_MEAS:
-        raise ValueError("compute_command: meas needs N_MEAS columns")
-    if memory.shape[0] < n or memory.shape[1] < N_MEMORY:
-        raise ValueError("compute_command: memory must have shape (n_corners, N_MEMORY)")
-    if out_coef.shape[0] < n or out_force.shape[0] < n:
-        raise ValueError("compute_command: out_coef and out_force need n_corners entries")
+    _check_command_arrays(law_id, gains, meas, memory, out_coef, out_force)
     for i in range(n):
         out_coef[i] = 0.0
         out_force[i] = 0.0
@@ -417,23 +417,7 @@ def compute_command(law_id, gains, meas, dt_s, memory, out_coef, out_force):
                 out_force[i] = 0.0
         return MODE_FORCE
 
-    if law_id == SKYHOOK_DUAL:
-        skyhook_dual_coefficient(gains, meas, out_coef)
-    elif law_id == SKYHOOK_ONOFF:
-        skyhook_onoff_coefficient(gains, meas, out_coef)
-    elif law_id == SKYHOOK_CONTINUOUS:
-        skyhook_continuous_coefficient(gains, meas, out_coef)
-    elif law_id == GROUNDHOOK:
-        groundhook_coefficient(gains, meas, out_coef)
-    elif law_id == HYBRID:
-        hybrid_coefficient(gains, meas, out_coef)
-    elif law_id == ADD:
-        add_coefficient(gains, meas, out_coef)
-    elif law_id == SH_ADD:
-        sh_add_coefficient(gains, meas, out_coef)
-    else:
-        pid_coefficient(gains, meas, dt_s, memory, out_coef)
-
+    _coefficient_law(law_id, gains, meas, dt_s, memory, out_coef)
     c_min = gains[G_C_MIN]
     c_max = gains[G_C_MAX]
     for i in range(n):
