@@ -139,27 +139,18 @@ class LawSpec:
     gains: tuple[GainSpec, ...]
 
 
+def _damper_limit(name: str, index: int, summary: str, **kwargs) -> GainSpec:
+    """``c_min`` or ``c_max``, by default the vehicle's ``<name>_nspm``."""
+    key = f"{name}_nspm"
+    return GainSpec(name, index, "N s/m", summary, f"vehicle '{key}'", _preset(key), **kwargs)
+
+
 def _c_min(index: int = L.G_C_MIN) -> GainSpec:
-    return GainSpec(
-        "c_min",
-        index,
-        "N s/m",
-        "lowest coefficient commanded",
-        "vehicle 'c_min_nspm'",
-        _preset("c_min_nspm"),
-    )
+    return _damper_limit("c_min", index, "lowest coefficient commanded")
 
 
 def _c_max(index: int = L.G_C_MAX) -> GainSpec:
-    return GainSpec(
-        "c_max",
-        index,
-        "N s/m",
-        "highest coefficient commanded",
-        "vehicle 'c_max_nspm'",
-        _preset("c_max_nspm"),
-        lo_open=True,
-    )
+    return _damper_limit("c_max", index, "highest coefficient commanded", lo_open=True)
 
 
 def _csky_gain(index: int) -> GainSpec:
