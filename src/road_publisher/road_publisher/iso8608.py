@@ -25,7 +25,7 @@ Dodds and Robson 1973, J. Sound Vib. 31(2), 175-183: the two-slope form (n1 = 2,
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 
@@ -220,12 +220,7 @@ class RoadSpectrum:
         return below + above
 
     def to_dict(self) -> dict:
-        return {
-            "gd_n0_m3": self.gd_n0_m3,
-            "waviness": self.waviness,
-            "form": self.form,
-            "waviness_high": self.waviness_high,
-        }
+        return {f.name: getattr(self, f.name) for f in fields(self)}
 
 
 def class_spectrum(letter: str, waviness: float = 2.0) -> RoadSpectrum:

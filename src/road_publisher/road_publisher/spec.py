@@ -186,12 +186,13 @@ def read_profile_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _parse_part(part: str, *, seed: int | None, dx_m: float) -> Road:
-    if ":" not in part:
+    road_type, colon, body = part.partition(":")
+    if not colon:
         raise SpecError(
             f"road spec {part!r}: no road type (must start with one of "
             f"{', '.join(t + ':' for t in ROAD_TYPES)})"
         )
-    road_type, body = (s.strip() for s in part.split(":", 1))
+    road_type, body = road_type.strip(), body.strip()
     if road_type not in ROAD_TYPES:
         raise SpecError(
             f"road spec {part!r} field 'type': {road_type!r} is not allowed "
