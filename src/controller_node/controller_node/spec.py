@@ -423,6 +423,45 @@ def _parse_value(law: str, gain: GainSpec, raw: str) -> float:
     return value
 
 
+def _given_gains(spec: str, name: str, law: LawSpec, items: list[str]) -> dict[str, float]:
+    """The ``key=value`` items of a spec, checked against the law's gains."""
+    by_key = {g.key: g for g in law.gains}
+    allowed_keys = ", ".join(by_key) if by_key else "none"
+    given: dict[str, float] = {}
+    for item in items:
+        key, sep, raw = item.partition("=")
+        key = key.strip().lower()
+        if not sep or not key:
+            raise ValueError(
+                f"controller '{name}': item {item!r} is not key=value (gains: {allowed_keys})"
+            )
+        if key not in by_key:
+            raise ValueError(f"controller '{name}': unknown gain {key!r} (allowed: {allowed_keys})")
+        if key in given:
+            raise ValueError(f"controller '{name}' gain '{key}': given twice in {spec!r}")
+        given[key] = _parse_value(name, by_key[key], raw.strip())
+    return given
+
+
+def _derived_gain(name: str, gain: GainSpec, signal: float, defaults: Mapping[str, float]):
+    """A gain the spec leaves out, derived from the vehicle ``defaults`` and checked."""
+    derive = gain.default
+    if name == "pid" and signal == L.PID_SIGNAL_VELOCITY and gain.key in _PID_VELOCITY_DEFAULTS:
+        derive = _PID_VELOCITY_DEFAULTS[gain.key]
+    try:
+        value = float(derive(defaults))
+    except KeyError as exc:
+        raise ValueError(
+            f"controller '{name}' gain '{gain.key}': no value (give {gain.key}=... in the "
+            f"spec, or the vehicle default {exc.args[0]!r}; default is {gain.derivation})"
+        ) from None
+    try:
+        gain.check(name, value, value)
+    except ValueError as exc:
+        raise ValueError(f"{exc} [derived from the vehicle defaults: {gain.derivation}]") from None
+    return value
+
+
 def parse_controller_spec(spec: str, defaults: Mapping[str, float]) -> Controller:
     """Parse ``NAME[,key=value...]`` into a :class:`Controller`.
 
@@ -456,46 +495,12 @@ def parse_controller_spec(spec: str, defaults: Mapping[str, float]) -> Controlle
     if name not in LAWS:
         raise ValueError(f"controller {name!r}: unknown law (allowed: {', '.join(LAWS)})")
     law = LAWS[name]
-    by_key = {g.key: g for g in law.gains}
-    allowed_keys = ", ".join(by_key) if by_key else "none"
-
-    given: dict[str, float] = {}
-    for item in items[1:]:
-        key, sep, raw = item.partition("=")
-        key = key.strip().lower()
-        if not sep or not key:
-            raise ValueError(
-                f"controller '{name}': item {item!r} is not key=value (gains: {allowed_keys})"
-            )
-        if key not in by_key:
-            raise ValueError(f"controller '{name}': unknown gain {key!r} (allowed: {allowed_keys})")
-        if key in given:
-            raise ValueError(f"controller '{name}' gain '{key}': given twice in {spec!r}")
-        given[key] = _parse_value(name, by_key[key], raw.strip())
-
+    given = _given_gains(spec, name, law, items[1:])
     signal = given.get("signal", float(L.PID_SIGNAL_DISPLACEMENT))
-    params: dict[str, float] = {}
-    for gain in law.gains:
-        if gain.key in given:
-            params[gain.key] = given[gain.key]
-            continue
-        derive = gain.default
-        if name == "pid" and signal == L.PID_SIGNAL_VELOCITY and gain.key in _PID_VELOCITY_DEFAULTS:
-            derive = _PID_VELOCITY_DEFAULTS[gain.key]
-        try:
-            value = float(derive(defaults))
-        except KeyError as exc:
-            raise ValueError(
-                f"controller '{name}' gain '{gain.key}': no value (give {gain.key}=... in the "
-                f"spec, or the vehicle default {exc.args[0]!r}; default is {gain.derivation})"
-            ) from None
-        try:
-            gain.check(name, value, value)
-        except ValueError as exc:
-            raise ValueError(
-                f"{exc} [derived from the vehicle defaults: {gain.derivation}]"
-            ) from None
-        params[gain.key] = value
+    params = {
+        g.key: given[g.key] if g.key in given else _derived_gain(name, g, signal, defaults)
+        for g in law.gains
+    }
 
     if law.mode == L.MODE_COEFFICIENT:
         lo_key, hi_key = law.gains[0].key, law.gains[1].key
