@@ -306,14 +306,7 @@ def harmonic_profiles(
     if not (math.isfinite(length_m) and length_m > 0):
         raise ValueError(f"road 'length': {length_m!r} is not allowed (must be > 0 m)")
     n_min, n_max = check_band(wavelength_min_m, wavelength_max_m, dx_m)
-    n = int(round(length_m / dx_m))
-    if n * dx_m < wavelength_max_m:
-        raise ValueError(
-            f"road 'length': {length_m!r} m is not allowed (must be at least the longest "
-            f"wavelength lmax = {wavelength_max_m:g} m)"
-        )
-    if not (isinstance(n_profiles, int) and n_profiles >= 1):
-        raise ValueError(f"road 'n_profiles': {n_profiles!r} is not allowed (must be >= 1)")
+    n = _n_points(length_m, dx_m, wavelength_max_m, n_profiles)
     period = n * dx_m
     k = np.arange(n // 2 + 1)
     nk = k / period
@@ -334,11 +327,27 @@ def harmonic_profiles(
         gamma[inband] = isotropic_coherence(
             nk[inband], track_width_m, spectrum.waviness_at(nk[inband])
         )
-        mix = gamma * np.exp(1j * phases[:, 0]) + np.sqrt(1.0 - gamma**2) * np.exp(
-            1j * phases[:, 1]
-        )
-        out[:, 1] = _irfft_real_nyquist(amp * weight * mix, n)
+        out[:, 1] = _irfft_real_nyquist(amp * weight * _coherent_mix(gamma, phases), n)
     return np.arange(n) * dx_m, out
+
+
+def _n_points(length_m: float, dx_m: float, wavelength_max_m: float, n_profiles) -> int:
+    """Points of a profile of ``length_m`` (at least the longest wavelength), checked."""
+    n = int(round(length_m / dx_m))
+    if n * dx_m < wavelength_max_m:
+        raise ValueError(
+            f"road 'length': {length_m!r} m is not allowed (must be at least the longest "
+            f"wavelength lmax = {wavelength_max_m:g} m)"
+        )
+    if not (isinstance(n_profiles, int) and n_profiles >= 1):
+        raise ValueError(f"road 'n_profiles': {n_profiles!r} is not allowed (must be >= 1)")
+    return n
+
+
+def _coherent_mix(gamma: np.ndarray, phases: np.ndarray) -> np.ndarray:
+    """``gamma e^{i phi} + sqrt(1 - gamma^2) e^{i psi}``: the second track's harmonics with
+    coherence ``gamma`` to the first (phases ``phi = phases[:, 0]``, ``psi = phases[:, 1]``)."""
+    return gamma * np.exp(1j * phases[:, 0]) + np.sqrt(1.0 - gamma**2) * np.exp(1j * phases[:, 1])
 
 
 def _irfft_real_nyquist(coeff: np.ndarray, n: int) -> np.ndarray:
