@@ -469,6 +469,16 @@ def full_car_model(
 
 
 _TRACK_NAMES = {0: "left", 1: "right"}
+#: Coefficients a vehicle's linear corner and :class:`ModelCorner` name alike.
+_SAME_NAMED_COEFFICIENTS = (
+    "unsprung_mass_kg",
+    "k_npm",
+    "c_nspm",
+    "tyre_k_npm",
+    "tyre_c_nspm",
+    "skyhook_c_nspm",
+    "groundhook_c_nspm",
+)
 
 
 def linear_model(vehicle, *, linearise: bool = False) -> LinearModel:
@@ -507,15 +517,9 @@ def linear_model(vehicle, *, linearise: bool = False) -> LinearModel:
                 x_m=float(pos[i, 0]),
                 y_m=float(pos[i, 1]),
                 track=track,
-                unsprung_mass_kg=lc.unsprung_mass_kg,
-                k_npm=lc.k_npm,
-                c_nspm=lc.c_nspm,
-                tyre_k_npm=lc.tyre_k_npm,
-                tyre_c_nspm=lc.tyre_c_nspm,
                 b_kg=lc.inerter_kg,
                 suffix=sfx,
-                skyhook_c_nspm=lc.skyhook_c_nspm,
-                groundhook_c_nspm=lc.groundhook_c_nspm,
+                **{key: getattr(lc, key) for key in _SAME_NAMED_COEFFICIENTS},
             )
         )
     b = vehicle.body
