@@ -30,13 +30,10 @@ def driver(W: int):
     chunk = kb._make_batch_kernel(1, 1, W, kb._DEPS_CRC)
 
     @njit(parallel=True)
-    def drive(PC, RZ, RV, dt, n_steps, k_start, nbs, nbd, stats, status, az, dense):
+    def drive(PC, road, nbp, run, out):
         n_chunks = PC.shape[0]
-        for task in prange(RZ.shape[0] * n_chunks):
-            chunk(
-                PC[task % n_chunks], RZ, RV, task // n_chunks, task % n_chunks, dt, n_steps,
-                k_start, nbs, nbd, stats, status, az, dense,
-            )  # fmt: skip
+        for task in prange(road[0].shape[0] * n_chunks):
+            chunk(PC[task % n_chunks], road, nbp, run, out, task // n_chunks, task % n_chunks)
 
     return drive
 

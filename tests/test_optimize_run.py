@@ -447,10 +447,6 @@ def test_batch_kernels_are_keyed_by_their_dependencies(tmp_path: Path) -> None:
     crc = kb._source_crc([a, b])
     a.write_text("C_X = 2\n")
     assert kb._source_crc([a, b]) != crc  # any change of a dependency changes the key
-    for fn in (kb._batch_quarter, kb._batch_half, kb._batch_full) + (
-        kb._chunk_quarter,
-        kb._chunk_half,
-        kb._chunk_full,
-    ):
+    for fn in (*kb._DRIVERS.values(), kb._chunk_quarter, kb._chunk_half, kb._chunk_full):
         cells = [c.cell_contents for c in fn.py_func.__closure__]
         assert kb._DEPS_CRC in cells, fn

@@ -7,10 +7,10 @@ geometry); road samples are precomputed road inputs of shape
 
 Layout: the designs are cut into chunks of ``W`` lanes; each (road, chunk) is one
 ``prange`` task that keeps its states in structure-of-arrays form ``X[state, lane]``
-and evaluates every element law for all lanes in branch-free inner loops over
-the lanes (``max`` selects), so LLVM vectorises across runs. The element laws
-and the RK4 scheme are the same as :mod:`suspension_sim.model.kernels` (tested to agree
-to 1e-9).
+(its intermediate forces in one work array ``Wk[row, lane]``, rows ``R_*``) and
+evaluates every element law for all lanes in branch-free inner loops over the lanes
+(``max`` selects), so LLVM vectorises across runs. The element laws and the RK4 scheme
+are the same as :mod:`suspension_sim.model.kernels` (tested to agree to 1e-9).
 
 Per run the kernel accumulates, from step ``k_start`` on (columns ``S_*``):
 sums of squared heave, pitch and roll acceleration, and per corner the sum of
@@ -56,10 +56,7 @@ from suspension_sim.model.kernel_params import (
     C_X,
     C_Y,
     CB,
-    N_DOF_MAX,
     P_CORNER,
-    P_MINV,
-    P_NB,
     P_NC,
 )
 from suspension_sim.model.kernels import MAX_DISPLACEMENT, MAX_RATE
@@ -91,100 +88,221 @@ SC_MAX_DAMPER = 4
 N_CORNER_STATS = 5
 N_STATS = S_CORNER + N_CORNER_STATS * 4
 
+# Rows of a chunk's work array ``Wk[row, lane]``.
+R_S = 0  # travel of the corner being evaluated, m
+R_SD = 1  # its travel rate, m/s
+R_FS = 2  # its spring force (base term, then the breakpoint terms), N
+R_FD = 3  # its passive damper force, N
+R_Q = 4  # + degree of freedom: generalized forces
+R_CORNER = R_Q + _kp.N_DOF_MAX  # + N_CORNER_ROWS * corner + one of the following
+RC_TRAVEL = 0  # travel, m
+RC_DYN_TYRE = 1  # dynamic tyre force, N
+RC_DAMPER = 2  # damper force on the body, N
+N_CORNER_ROWS = 3
+N_WORK_ROWS = R_CORNER + N_CORNER_ROWS * 4
+
 
 @njit(cache=True, inline="always")
-def _batch_rhs(
-    Pc, X, RZ, RV, r, k, st, D, S, SD, FS, FD, Q, TR, FTD, FDC, nbs, nbd, W, nb, nc, n, dense,
-    limited, hooked,
-):  # fmt: skip
-    """All-lane right-hand side of ``kernels.rhs_*``, ``nb, nc, n`` constants.
+def _body_point(Pc, X, o, j, nb, n):
+    """Displacement and rate of the body above the corner at offset ``o`` in lane ``j``
+    (``z_b = heave - X pitch + Y roll``, as ``kernels.rhs_*``)."""
+    zb = X[0, j]
+    vb = X[n, j]
+    if nb >= 2:
+        zb -= Pc[o + C_X, j] * X[1, j]
+        vb -= Pc[o + C_X, j] * X[n + 1, j]
+    if nb >= 3:
+        zb += Pc[o + C_Y, j] * X[2, j]
+        vb += Pc[o + C_Y, j] * X[n + 2, j]
+    return zb, vb
 
-    A lane wrapper around the element laws of :mod:`.elements`: every loop over the lanes
-    calls one element function per lane, and the breakpoint sums of the springs and
-    dampers run over the largest breakpoint count of the chunk (``nbs``, ``nbd``; padded
+
+@njit(cache=True, inline="always")
+def _add_body_force(Pc, Wk, o, j, f, nb):
+    """Generalized forces on heave, pitch and roll of a force ``f`` on the body above the
+    corner at offset ``o`` (positive up)."""
+    Wk[R_Q, j] += f
+    if nb >= 2:
+        Wk[R_Q + 1, j] -= Pc[o + C_X, j] * f
+    if nb >= 3:
+        Wk[R_Q + 2, j] += Pc[o + C_Y, j] * f
+
+
+@njit(cache=True, inline="always")
+def _corner_lanes(Pc, X, Wk, o, i, rz, rv, ns, nd, limited, dims):
+    """Element forces of corner ``i`` (offset ``o``) in every lane, into ``Wk``.
+
+    Every loop over the lanes calls one element function per lane; the breakpoint sums run
+    over the largest breakpoint count of the chunk (``ns`` spring, ``nd`` damper; padded
     breakpoints add exactly zero), so each innermost loop is a branch-free loop over the
-    lanes that LLVM vectorises.
+    lanes that LLVM vectorises. The forces go through ``Wk`` between the loops.
     """
+    W, nb, n = dims
     for j in range(W):
-        for c in range(n):
-            Q[c, j] = 0.0
-    for i in range(nc):
+        zb, vb = _body_point(Pc, X, o, j, nb, n)
+        s = zb - X[nb + i, j]
+        sd = vb - X[n + nb + i, j]
+        Wk[R_S, j] = s
+        Wk[R_SD, j] = sd
+        Wk[R_FS, j] = spring_base(Pc, o, s, j)
+        Wk[R_FD, j] = damper_base(Pc, o, sd, j)
+    for b in range(ns):
+        for j in range(W):
+            Wk[R_FS, j] += spring_term(Pc, o, b, Wk[R_S, j], j)
+    for b in range(nd):
+        for j in range(W):
+            Wk[R_FD, j] += damper_term(Pc, o, b, Wk[R_SD, j], j)
+    c = R_CORNER + N_CORNER_ROWS * i
+    for j in range(W):
+        ft = tyre_contact_force(Pc, o, rz, rv, X[nb + i, j], X[n + nb + i, j], j)
+        fd = -Wk[R_FD, j]
+        if limited:  # unswitched: no cost when no chunk lane has a force limit
+            fd = damper_force_limit(Pc, o, fd, j)
+        f = Wk[R_FS, j] + fd
+        Wk[c + RC_TRAVEL, j] = Wk[R_S, j]
+        Wk[c + RC_DAMPER, j] = fd
+        _add_body_force(Pc, Wk, o, j, f, nb)
+        ftd = ft - Pc[o + C_FT, j]
+        Wk[c + RC_DYN_TYRE, j] = ftd
+        Wk[R_Q + nb + i, j] = ftd - f
+
+
+@njit(cache=True, inline="always")
+def _skyhook_lanes(Pc, X, Wk, o, dims):
+    """Sky-hook force of the corner at offset ``o`` on the body (no reaction on the wheel)."""
+    W, nb, n = dims
+    for j in range(W):
+        _, vb = _body_point(Pc, X, o, j, nb, n)
+        _add_body_force(Pc, Wk, o, j, skyhook_force(Pc, o, vb, j), nb)
+
+
+@njit(cache=True, inline="always")
+def _mass_rows(Pc, Wk, D, nr, dims):
+    """``D[n + r] = sum_c M^-1[r, c] Q[c]`` over the first ``nr`` rows and columns."""
+    W, nb, n = dims
+    for rr in range(nr):
+        for j in range(W):
+            a = 0.0
+            for c in range(nr):
+                a += Pc[_kp.P_MINV + rr * _kp.N_DOF_MAX + c, j] * Wk[R_Q + c, j]
+            D[n + rr, j] = a
+
+
+@njit(cache=True, inline="always")
+def _accelerations(Pc, Wk, D, dense, dims):
+    """Accelerations ``D[n:2n] = M^-1 Q`` in every lane; without inerters (``dense`` False)
+    only the body block and the diagonal wheel masses of ``M^-1`` are nonzero."""
+    W, nb, n = dims
+    if dense:
+        _mass_rows(Pc, Wk, D, n, dims)
+    else:
+        _mass_rows(Pc, Wk, D, nb, dims)
+        for rr in range(nb, n):
+            m = _kp.P_MINV + rr * (_kp.N_DOF_MAX + 1)
+            for j in range(W):
+                D[n + rr, j] = Pc[m, j] * Wk[R_Q + rr, j]
+
+
+@njit(cache=True, inline="always")
+def _batch_rhs(Pc, X, RZ, RV, at, nbp, flags, Wk, D, dims):
+    """Accelerations ``D[n:2n]`` at the lane states ``X`` (``kernels.rhs_*`` for all lanes).
+
+    Road inputs ``RZ[at]``, ``RV[at]`` with ``at = (road, step, stage)``; ``nbp`` the
+    breakpoint counts per corner (spring row 0, damper row 1); ``flags = (dense, limited,
+    hooked)``. The rates ``dx/dt[0:n]`` are the velocities ``X[n:2n]`` and not copied.
+    """
+    W, nb, n = dims
+    r, k, st = at
+    dense, limited, hooked = flags
+    for c in range(nb):  # the wheel rows are assigned by their corner
+        for j in range(W):
+            Wk[R_Q + c, j] = 0.0
+    for i in range(n - nb):
         o = P_CORNER + i * CB
         rz = RZ[r, k, st, i]
         rv = RV[r, k, st, i]
-        for j in range(W):
-            zb = X[0, j]
-            vb = X[n, j]
-            if nb >= 2:
-                zb -= Pc[o + C_X, j] * X[1, j]
-                vb -= Pc[o + C_X, j] * X[n + 1, j]
-            if nb >= 3:
-                zb += Pc[o + C_Y, j] * X[2, j]
-                vb += Pc[o + C_Y, j] * X[n + 2, j]
-            s = zb - X[nb + i, j]
-            sd = vb - X[n + nb + i, j]
-            S[j] = s
-            SD[j] = sd
-            TR[i, j] = s
-            FS[j] = spring_base(Pc, o, s, j)
-            FD[j] = damper_base(Pc, o, sd, j)
-        for b in range(nbs[i]):
-            for j in range(W):
-                FS[j] += spring_term(Pc, o, b, S[j], j)
-        for b in range(nbd[i]):
-            for j in range(W):
-                FD[j] += damper_term(Pc, o, b, SD[j], j)
-        for j in range(W):
-            zu = X[nb + i, j]
-            vu = X[n + nb + i, j]
-            ft = tyre_contact_force(Pc, o, rz, rv, zu, vu, j)
-            fd = -FD[j]
-            if limited:  # unswitched: no cost when no chunk lane has a force limit
-                fd = damper_force_limit(Pc, o, fd, j)
-            f = FS[j] + fd
-            FDC[i, j] = fd
-            Q[0, j] += f
-            if nb >= 2:
-                Q[1, j] -= Pc[o + C_X, j] * f
-            if nb >= 3:
-                Q[2, j] += Pc[o + C_Y, j] * f
-            ftd = ft - Pc[o + C_FT, j]
-            FTD[i, j] = ftd
-            Q[nb + i, j] = ftd - f
+        _corner_lanes(Pc, X, Wk, o, i, rz, rv, nbp[0, i], nbp[1, i], limited, dims)
         if hooked:  # a lane loop of its own: the loops above stay free of branches
-            for j in range(W):
-                vb = X[n, j]
-                if nb >= 2:
-                    vb -= Pc[o + C_X, j] * X[n + 1, j]
-                if nb >= 3:
-                    vb += Pc[o + C_Y, j] * X[n + 2, j]
-                fh = skyhook_force(Pc, o, vb, j)
-                Q[0, j] += fh
-                if nb >= 2:
-                    Q[1, j] -= Pc[o + C_X, j] * fh
-                if nb >= 3:
-                    Q[2, j] += Pc[o + C_Y, j] * fh
-    for rr in range(n):
+            _skyhook_lanes(Pc, X, Wk, o, dims)
+    _accelerations(Pc, Wk, D, dense, dims)
+
+
+@njit(cache=True, inline="always")
+def _chunk_flags(Pc, nc, W):
+    """Whether any lane of the chunk has a finite damper force limit, a sky-hook damper."""
+    limited = False
+    hooked = False
+    for i in range(nc):
         for j in range(W):
-            D[rr, j] = X[n + rr, j]
-    if dense:
-        for rr in range(n):
-            for j in range(W):
-                a = 0.0
-                for c in range(n):
-                    a += Pc[P_MINV + rr * N_DOF_MAX + c, j] * Q[c, j]
-                D[n + rr, j] = a
-    else:  # no inerter: body block and diagonal wheel masses only
-        for rr in range(nb):
-            for j in range(W):
-                a = 0.0
-                for c in range(nb):
-                    a += Pc[P_MINV + rr * N_DOF_MAX + c, j] * Q[c, j]
-                D[n + rr, j] = a
-        for i in range(nc):
-            m = P_MINV + (nb + i) * (N_DOF_MAX + 1)
-            for j in range(W):
-                D[n + nb + i, j] = Pc[m, j] * Q[nb + i, j]
+            limited |= Pc[P_CORNER + i * CB + C_FMAX, j] < np.inf
+            hooked |= Pc[P_CORNER + i * CB + C_CSKY, j] != 0.0
+    return limited, hooked
+
+
+@njit(cache=True, inline="always")
+def _accumulate(Pc, Wk, D, st, dims):
+    """Add the state of this step (the ``k1`` stage) to the lane statistics ``st[S_*]``."""
+    W, nb, n = dims
+    for q in range(nb):
+        for j in range(W):
+            st[q, j] += D[n + q, j] * D[n + q, j]
+    for i in range(n - nb):
+        b = S_CORNER + N_CORNER_STATS * i
+        c = R_CORNER + N_CORNER_ROWS * i
+        o = P_CORNER + i * CB + C_FT
+        for j in range(W):
+            t = Wk[c + RC_TRAVEL, j]
+            f = Wk[c + RC_DYN_TYRE, j]
+            st[b + SC_TRAVEL2, j] += t * t
+            st[b + SC_MAX_TRAVEL, j] = max(st[b + SC_MAX_TRAVEL, j], abs(t))
+            st[b + SC_DYN_TYRE2, j] += f * f
+            st[b + SC_AIR_STEPS, j] += 1.0 if f + Pc[o, j] <= 0.0 else 0.0
+            st[b + SC_MAX_DAMPER, j] = max(st[b + SC_MAX_DAMPER, j], abs(Wk[c + RC_DAMPER, j]))
+
+
+@njit(cache=True, inline="always")
+def _rk4_stage(X, XA, XN, XT, Xs, D, wn, ws, to_stage, dims):
+    """One RK4 stage in every lane with the stage derivative ``(Xs[n:2n], D[n:2n])`` (the
+    rates of the stage state ``Xs`` and its accelerations): ``XN = XA + wn k`` accumulates
+    the new state (``XA`` is ``X`` at the first stage, then ``XN``) and, with ``to_stage``,
+    ``XT = X + ws k`` is the next stage state. ``XT`` may be ``Xs``: row ``q < n`` is
+    written after reading row ``n + q``, the rows ``n + q`` after all of them."""
+    W, nb, n = dims
+    for q in range(n):
+        for j in range(W):
+            XN[q, j] = XA[q, j] + wn * Xs[n + q, j]
+            if to_stage:
+                XT[q, j] = X[q, j] + ws * Xs[n + q, j]
+    for q in range(n, 2 * n):
+        for j in range(W):
+            XN[q, j] = XA[q, j] + wn * D[q, j]
+            if to_stage:
+                XT[q, j] = X[q, j] + ws * D[q, j]
+
+
+@njit(cache=True, inline="always")
+def _check_lanes(X, stat, k, dims):
+    """Mark lanes whose state is non-finite or out of bounds (first check after divergence)."""
+    W, nb, n = dims
+    for j in range(W):
+        ok = True
+        for q in range(n):
+            ok &= abs(X[q, j]) <= MAX_DISPLACEMENT
+            ok &= abs(X[n + q, j]) <= MAX_RATE
+        if not ok and stat[j] < 0:
+            stat[j] = k
+
+
+@njit(cache=True, inline="always")
+def _store_chunk(out, st, stat, r, cd, W):
+    """Lane statistics and status of chunk ``cd`` on road ``r`` into ``out`` (pad lanes dropped)."""
+    stats, status, _ = out
+    for j in range(W):
+        d = cd * W + j
+        if d < stats.shape[0]:
+            for c in range(N_STATS):
+                stats[d, r, c] = st[c, j]
+            status[d, r] = stat[j]
 
 
 def _make_batch_kernel(nb, nc, W, deps):
@@ -197,111 +315,47 @@ def _make_batch_kernel(nb, nc, W, deps):
     n = nb + nc
     n2 = 2 * n
 
-    def run_chunk(Pc, RZ, RV, r, cd, dt, n_steps, k_start, nbs, nbd, stats, status, az, dense):
+    def run_chunk(Pc, road, nbp, run, out, r, cd):
+        """Integrate the ``W`` designs of the parameter block ``Pc`` (chunk ``cd``) over road
+        sample ``r``: ``road = (RZ, RV)``, ``nbp`` as :func:`_batch_rhs`, ``run = (dt,
+        n_steps, k_start, dense)``, ``out = (stats, status, az)`` (:func:`batch_simulate`)."""
         _ = deps  # in the cache key (see _DEPS_CRC)
-        n_rec = az.shape[2]
+        dt, n_steps, k_start, dense = run
+        RZ, RV = road
+        az = out[2]
+        dims = (W, nb, n)
         X = np.zeros((n2, W))
         XT = np.zeros((n2, W))
         XN = np.zeros((n2, W))
         D = np.zeros((n2, W))
-        S = np.zeros(W)
-        SD = np.zeros(W)
-        FS = np.zeros(W)
-        FD = np.zeros(W)
-        Q = np.zeros((n, W))
-        TR = np.zeros((nc, W))
-        FTD = np.zeros((nc, W))
-        FDC = np.zeros((nc, W))
-        acc = np.zeros((3, W))
+        Wk = np.zeros((N_WORK_ROWS, W))
         st = np.zeros((N_STATS, W))
         stat = np.full(W, -1, dtype=np.int64)
-        limited = False  # any finite damper force limit in this chunk
-        hooked = False  # any sky-hook damper in this chunk
-        for i in range(nc):
-            for j in range(W):
-                limited |= Pc[P_CORNER + i * CB + C_FMAX, j] < np.inf
-                hooked |= Pc[P_CORNER + i * CB + C_CSKY, j] != 0.0
+        limited, hooked = _chunk_flags(Pc, nc, W)
+        flags = (dense, limited, hooked)
         # RK4 as one loop over the stages (one inlined right-hand side keeps compile time low)
         w_new = np.array([dt / 6.0, dt / 3.0, dt / 3.0, dt / 6.0])
         w_stage = np.array([0.5 * dt, 0.5 * dt, dt, 0.0])
         t_stage = np.array([0, 1, 1, 2])
         for k in range(n_steps):
-            for q in range(n2):
-                for j in range(W):
-                    XN[q, j] = X[q, j]
-                    XT[q, j] = X[q, j]
             for sg in range(4):
-                _batch_rhs(
-                    Pc,
-                    XT,
-                    RZ,
-                    RV,
-                    r,
-                    k,
-                    t_stage[sg],
-                    D,
-                    S,
-                    SD,
-                    FS,
-                    FD,
-                    Q,
-                    TR,
-                    FTD,
-                    FDC,
-                    nbs,
-                    nbd,
-                    W,
-                    nb,
-                    nc,
-                    n,
-                    dense,
-                    limited,
-                    hooked,
-                )
+                Xs = X if sg == 0 else XT
+                _batch_rhs(Pc, Xs, RZ, RV, (r, k, t_stage[sg]), nbp, flags, Wk, D, dims)
                 if sg == 0 and k >= k_start:
-                    for q in range(nb):
-                        for j in range(W):
-                            acc[q, j] = D[n + q, j]
-                            st[q, j] += D[n + q, j] * D[n + q, j]
-                    for i in range(nc):
-                        b = S_CORNER + N_CORNER_STATS * i
-                        o = P_CORNER + i * CB + C_FT
-                        for j in range(W):
-                            t = TR[i, j]
-                            f = FTD[i, j]
-                            st[b + SC_TRAVEL2, j] += t * t
-                            st[b + SC_MAX_TRAVEL, j] = max(st[b + SC_MAX_TRAVEL, j], abs(t))
-                            st[b + SC_DYN_TYRE2, j] += f * f
-                            st[b + SC_AIR_STEPS, j] += 1.0 if f + Pc[o, j] <= 0.0 else 0.0
-                            st[b + SC_MAX_DAMPER, j] = max(st[b + SC_MAX_DAMPER, j], abs(FDC[i, j]))
-                    if n_rec > 0:
-                        for j in range(W):
-                            d = cd * W + j
-                            if d < az.shape[0]:
-                                az[d, r, k - k_start] = acc[0, j]
-                wn = w_new[sg]
-                ws = w_stage[sg]
-                for q in range(n2):
-                    for j in range(W):
-                        XN[q, j] += wn * D[q, j]
-                        XT[q, j] = X[q, j] + ws * D[q, j]
-            for q in range(n2):
-                for j in range(W):
-                    X[q, j] = XN[q, j]
+                    _accumulate(Pc, Wk, D, st, dims)
+                    if az.shape[2] > 0:
+                        for j in range(min(W, az.shape[0] - cd * W)):
+                            az[cd * W + j, r, k - k_start] = D[n, j]
+                if sg == 0:
+                    _rk4_stage(X, X, XN, XT, Xs, D, w_new[0], w_stage[0], True, dims)
+                elif sg < 3:
+                    _rk4_stage(X, XN, XN, XT, Xs, D, w_new[sg], w_stage[sg], True, dims)
+                else:
+                    _rk4_stage(X, XN, XN, XT, Xs, D, w_new[3], 0.0, False, dims)
+            X, XN = XN, X
             if (k & 63) == 63 or k == n_steps - 1:
-                for j in range(W):
-                    ok = True
-                    for q in range(n):
-                        ok &= abs(X[q, j]) <= MAX_DISPLACEMENT
-                        ok &= abs(X[n + q, j]) <= MAX_RATE
-                    if not ok and stat[j] < 0:
-                        stat[j] = k
-        for j in range(W):
-            d = cd * W + j
-            if d < stats.shape[0]:
-                for c in range(N_STATS):
-                    stats[d, r, c] = st[c, j]
-                status[d, r] = stat[j]
+                _check_lanes(X, stat, k, dims)
+        _store_chunk(out, st, stat, r, cd, W)
 
     # One name per model: numba names a function's machine code (and its cache file) after
     # the qualified name plus a per-process counter, so closures of one name compiled in
@@ -323,60 +377,35 @@ _chunk_half = _make_batch_kernel(2, 2, LANES[2], _DEPS_CRC)
 _chunk_full = _make_batch_kernel(3, 4, LANES[4], _DEPS_CRC)
 
 
-# One small prange driver per model, so that a run compiles only the model it uses. A cached
-# caller embeds the machine code of the kernels it calls, so the drivers carry the CRC too.
+def _make_driver(nc, deps):
+    """``prange`` over the (road, chunk) tasks of one model; each task integrates ``W``
+    designs together.
 
+    One driver per model, so that a run compiles only the model it uses: numba prunes the
+    branches on the closure constant ``nc`` before typing. The chunk kernels are module
+    globals, not closure cells (a dispatcher in a cell would change the cache key in every
+    process); a cached caller embeds the machine code of the kernels it calls, so the
+    drivers carry the CRC too.
+    """
 
-def _make_quarter_driver(deps):
-    @njit(parallel=True, cache=True)
-    def _batch_quarter(PC, RZ, RV, dt, n_steps, k_start, nbs, nbd, stats, status, az, dense):
-        """``prange`` over (road, chunk) tasks; each task integrates ``W`` designs together."""
+    def driver(PC, road, nbp, run, out):
         _ = deps
         n_chunks = PC.shape[0]
-        for task in prange(RZ.shape[0] * n_chunks):
+        for task in prange(road[0].shape[0] * n_chunks):
             r = task // n_chunks
             cd = task % n_chunks
-            _chunk_quarter(
-                PC[cd], RZ, RV, r, cd, dt, n_steps, k_start, nbs, nbd, stats, status, az, dense
-            )
+            if nc == 1:
+                _chunk_quarter(PC[cd], road, nbp, run, out, r, cd)
+            elif nc == 2:
+                _chunk_half(PC[cd], road, nbp, run, out, r, cd)
+            else:
+                _chunk_full(PC[cd], road, nbp, run, out, r, cd)
 
-    return _batch_quarter
-
-
-def _make_half_driver(deps):
-    @njit(parallel=True, cache=True)
-    def _batch_half(PC, RZ, RV, dt, n_steps, k_start, nbs, nbd, stats, status, az, dense):
-        _ = deps
-        n_chunks = PC.shape[0]
-        for task in prange(RZ.shape[0] * n_chunks):
-            r = task // n_chunks
-            cd = task % n_chunks
-            _chunk_half(
-                PC[cd], RZ, RV, r, cd, dt, n_steps, k_start, nbs, nbd, stats, status, az, dense
-            )
-
-    return _batch_half
+    driver.__name__ = driver.__qualname__ = f"batch_driver_nc{nc}"
+    return njit(parallel=True, cache=True)(driver)
 
 
-def _make_full_driver(deps):
-    @njit(parallel=True, cache=True)
-    def _batch_full(PC, RZ, RV, dt, n_steps, k_start, nbs, nbd, stats, status, az, dense):
-        _ = deps
-        n_chunks = PC.shape[0]
-        for task in prange(RZ.shape[0] * n_chunks):
-            r = task // n_chunks
-            cd = task % n_chunks
-            _chunk_full(
-                PC[cd], RZ, RV, r, cd, dt, n_steps, k_start, nbs, nbd, stats, status, az, dense
-            )
-
-    return _batch_full
-
-
-_batch_quarter = _make_quarter_driver(_DEPS_CRC)
-_batch_half = _make_half_driver(_DEPS_CRC)
-_batch_full = _make_full_driver(_DEPS_CRC)
-_DRIVERS = {1: _batch_quarter, 2: _batch_half, 4: _batch_full}
+_DRIVERS = {nc: _make_driver(nc, _DEPS_CRC) for nc in (1, 2, 4)}
 
 
 def chunk_parameters(P: np.ndarray, lanes: int) -> np.ndarray:
@@ -464,6 +493,44 @@ class BatchResult:
         return self._corner(SC_MAX_DAMPER)
 
 
+def _checked_inputs(P, road_z, road_v, k_start):
+    """``P``, ``road_z``, ``road_v`` as contiguous float64 arrays; ValueError for a batch the
+    kernel cannot run (mixed models or geometries, shapes, ``k_start``)."""
+    P = np.ascontiguousarray(P, dtype=np.float64)
+    if P.ndim != 2:
+        raise ValueError(
+            f"batch 'P': shape {P.shape} is not allowed (must be (n_designs, N_PARAMS))"
+        )
+    nc = int(P[0, P_NC])
+    if np.any(P[:, P_NC] != nc):
+        raise ValueError("batch 'P': mixed models are not allowed (one model per batch)")
+    road_z = np.ascontiguousarray(road_z, dtype=np.float64)
+    road_v = np.ascontiguousarray(road_v, dtype=np.float64)
+    if road_z.ndim != 4 or road_z.shape[2:] != (3, nc) or road_v.shape != road_z.shape:
+        raise ValueError(
+            f"batch 'road_z': shape {road_z.shape} is not allowed (must be (n_roads, N, 3, {nc}))"
+        )
+    for col, what in ((C_DELAY, "axle positions"), (C_TRACK, "wheel tracks")):
+        cols = [P_CORNER + i * CB + col for i in range(nc)]
+        if np.any(P[:, cols] != P[:1, cols]):
+            raise ValueError(
+                f"batch 'P': designs with different {what} are not allowed (the road inputs "
+                "depend on them; run one batch per geometry)"
+            )
+    n_steps = road_z.shape[1]
+    if not 0 <= k_start < n_steps:
+        raise ValueError(
+            f"batch 'k_start': {k_start!r} is not allowed (must be 0 .. {n_steps - 1})"
+        )
+    return P, road_z, road_v
+
+
+def _corner_columns(P, col):
+    """Column ``col`` of every corner block of ``P``, shape (n_designs, nc)."""
+    nc = int(P[0, P_NC])
+    return P[:, [P_CORNER + i * CB + col for i in range(nc)]]
+
+
 def batch_simulate(
     P: np.ndarray,
     road_z: np.ndarray,
@@ -492,45 +559,17 @@ def batch_simulate(
         A diverging run raises ``ValueError`` naming design, road, step and time, or
         gets NaN metrics.
     """
-    P = np.ascontiguousarray(P, dtype=np.float64)
-    if P.ndim != 2:
-        raise ValueError(
-            f"batch 'P': shape {P.shape} is not allowed (must be (n_designs, N_PARAMS))"
-        )
+    P, road_z, road_v = _checked_inputs(P, road_z, road_v, k_start)
     nc = int(P[0, P_NC])
-    nb = int(P[0, P_NB])
-    if np.any(P[:, P_NC] != nc):
-        raise ValueError("batch 'P': mixed models are not allowed (one model per batch)")
-    road_z = np.ascontiguousarray(road_z, dtype=np.float64)
-    road_v = np.ascontiguousarray(road_v, dtype=np.float64)
-    if road_z.ndim != 4 or road_z.shape[2:] != (3, nc) or road_v.shape != road_z.shape:
-        raise ValueError(
-            f"batch 'road_z': shape {road_z.shape} is not allowed (must be (n_roads, N, 3, {nc}))"
-        )
-    for col, what in ((C_DELAY, "axle positions"), (C_TRACK, "wheel tracks")):
-        cols = [P_CORNER + i * CB + col for i in range(nc)]
-        if np.any(P[:, cols] != P[:1, cols]):
-            raise ValueError(
-                f"batch 'P': designs with different {what} are not allowed (the road inputs "
-                "depend on them; run one batch per geometry)"
-            )
-    n_steps = road_z.shape[1]
-    if not 0 <= k_start < n_steps:
-        raise ValueError(
-            f"batch 'k_start': {k_start!r} is not allowed (must be 0 .. {n_steps - 1})"
-        )
-    nd, nr = P.shape[0], road_z.shape[0]
-    PC = chunk_parameters(P, LANES[nc])
-    nbs = np.array([int(P[:, P_CORNER + i * CB + C_SN].max()) for i in range(nc)], dtype=np.int64)
-    nbd = np.array([int(P[:, P_CORNER + i * CB + C_DN].max()) for i in range(nc)], dtype=np.int64)
+    nd, nr, n_steps = P.shape[0], road_z.shape[0], road_z.shape[1]
+    # breakpoint counts per corner: the largest of the batch (spring row 0, damper row 1)
+    nbp = np.array([_corner_columns(P, col).max(axis=0) for col in (C_SN, C_DN)], dtype=np.int64)
     stats = np.zeros((nd, nr, N_STATS))
     status = np.full((nd, nr), -1, dtype=np.int64)
     az = np.zeros((nd, nr, n_steps - k_start) if record_az else (0, 0, 0))
-    dense = bool(np.any(P[:, [P_CORNER + i * CB + C_B for i in range(nc)]] != 0.0))
-    _DRIVERS[nc](
-        PC, road_z, road_v, float(dt_s), n_steps, int(k_start), nbs, nbd, stats, status, az, dense
-    )
-    ft = P[:, [P_CORNER + i * CB + C_FT for i in range(nc)]]
+    dense = bool(np.any(_corner_columns(P, C_B) != 0.0))
+    run = (float(dt_s), n_steps, int(k_start), dense)
+    _DRIVERS[nc](chunk_parameters(P, LANES[nc]), (road_z, road_v), nbp, run, (stats, status, az))
     bad = status >= 0
     if bad.any():
         if on_diverge == "raise":
@@ -542,5 +581,5 @@ def batch_simulate(
                 f"try a smaller dt (now {dt_s:g} s)"
             )
         stats[bad] = np.nan
-    _ = nb
+    ft = _corner_columns(P, C_FT)
     return BatchResult(stats, status, n_steps - k_start, ft, az if record_az else None)
