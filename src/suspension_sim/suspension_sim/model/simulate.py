@@ -304,18 +304,7 @@ def simulate(
     if faults is not None and faults.active:
         return _simulate_faulted(v, road, seed, speed, dt, n_steps, controller, commands,
                                  x0, road_arrays, faults)  # fmt: skip
-    if road_arrays is not None:
-        rz, rv = (np.ascontiguousarray(a, dtype=np.float64) for a in road_arrays)
-        if rz.shape not in ((n_steps, 3, nc), (n_steps + 1, 3, nc)) or rv.shape != rz.shape:
-            raise ValueError(
-                f"simulate 'road_arrays': shape {rz.shape} is not allowed "
-                f"(must be {(n_steps + 1, 3, nc)} or {(n_steps, 3, nc)})"
-            )
-        road_name = "arrays"
-    else:
-        r = _as_road(road, seed, None)
-        rz, rv = road_inputs(v, r, speed, dt, n_steps + 1)
-        road_name = getattr(r, "spec", "") or str(road)
+    rz, rv, road_name = _run_road(v, road, seed, road_arrays, speed, dt, n_steps)
     p = pack_vehicle(v)
     n2 = 2 * v.n_dof
     x = np.zeros(n2) if x0 is None else np.ascontiguousarray(x0, dtype=np.float64)
@@ -335,34 +324,54 @@ def simulate(
         )  # fmt: skip
         cname = controller.spec() if hasattr(controller, "spec") else controller.name
     else:
-        if commands is None:
-            modes = np.zeros(n_steps, dtype=np.int64)
-            cc = np.zeros((n_steps, nc))
-            cf = np.zeros((n_steps, nc))
-        else:
-            modes = np.ascontiguousarray(commands[0], dtype=np.int64)
-            cc = np.ascontiguousarray(commands[1], dtype=np.float64)
-            cf = np.ascontiguousarray(commands[2], dtype=np.float64)
-            if modes.shape != (n_steps,) or cc.shape != (n_steps, nc) or cf.shape != (n_steps, nc):
-                raise ValueError(
-                    f"simulate 'commands': shapes {modes.shape}, {cc.shape}, {cf.shape} are not "
-                    f"allowed (must be ({n_steps},), ({n_steps}, {nc}), ({n_steps}, {nc}))"
-                )
-            bad = (modes < 0) | (modes > 2)
-            if bad.any():
-                k = int(np.argmax(bad))
-                raise ValueError(
-                    f"simulate 'commands.mode[{k}]': {int(modes[k])} is not allowed "
-                    "(must be 0, 1 or 2)"
-                )
+        modes, cc, cf = _open_loop_commands(p, commands, n_steps, nc, dt)
+        if commands is not None:
             cname = "open-loop commands"
-            cc, cf = _through_actuator(p, nc, modes, cc, cf, dt)
         status = simulate_open_loop(
             p, x, rz, rv, dt, n_steps, modes, cc, cf, rec_x, rec_acc, rec_aux
         )
     if status >= 0:
         raise diverged(int(status), dt)
     return SimulationResult(v, dt, speed, rec_x, rec_acc, rec_aux, road_name, cname, cmd)
+
+
+def _run_road(v, road, seed, road_arrays, speed, dt, n_steps):
+    """Road inputs of a run of ``n_steps`` and the road's name for the result: the given
+    ``road_arrays`` (checked) or those of ``road`` for states ``0 .. n_steps``."""
+    nc = v.n_corners
+    if road_arrays is None:
+        r = _as_road(road, seed, None)
+        rz, rv = road_inputs(v, r, speed, dt, n_steps + 1)
+        return rz, rv, getattr(r, "spec", "") or str(road)
+    rz, rv = (np.ascontiguousarray(a, dtype=np.float64) for a in road_arrays)
+    if rz.shape not in ((n_steps, 3, nc), (n_steps + 1, 3, nc)) or rv.shape != rz.shape:
+        raise ValueError(
+            f"simulate 'road_arrays': shape {rz.shape} is not allowed "
+            f"(must be {(n_steps + 1, 3, nc)} or {(n_steps, 3, nc)})"
+        )
+    return rz, rv, "arrays"
+
+
+def _open_loop_commands(p, commands, n_steps, nc, dt):
+    """Mode, coefficient and force per step of an open-loop run: passive without
+    ``commands``, else the checked commands as the damper actuator gives them."""
+    if commands is None:
+        return np.zeros(n_steps, dtype=np.int64), np.zeros((n_steps, nc)), np.zeros((n_steps, nc))
+    modes = np.ascontiguousarray(commands[0], dtype=np.int64)
+    cc = np.ascontiguousarray(commands[1], dtype=np.float64)
+    cf = np.ascontiguousarray(commands[2], dtype=np.float64)
+    if modes.shape != (n_steps,) or cc.shape != (n_steps, nc) or cf.shape != (n_steps, nc):
+        raise ValueError(
+            f"simulate 'commands': shapes {modes.shape}, {cc.shape}, {cf.shape} are not "
+            f"allowed (must be ({n_steps},), ({n_steps}, {nc}), ({n_steps}, {nc}))"
+        )
+    bad = (modes < 0) | (modes > 2)
+    if bad.any():
+        k = int(np.argmax(bad))
+        raise ValueError(
+            f"simulate 'commands.mode[{k}]': {int(modes[k])} is not allowed (must be 0, 1 or 2)"
+        )
+    return (modes, *_through_actuator(p, nc, modes, cc, cf, dt))
 
 
 def _simulate_faulted(v, road, seed, speed, dt, n_steps, controller, commands, x0, road_arrays,
