@@ -429,6 +429,8 @@ def road_rate_system(
 def _white_road_rate_variance(rr: RoadRateSystem, W0: float, g: float, f_max_hz) -> np.ndarray:
     """Output variances of ``rr`` under white track road rates of intensity ``W0`` and
     coherence ``g`` (:func:`stationary_variance_lyapunov`)."""
+    from scipy.linalg import solve_continuous_lyapunov
+
     nt = len(rr.tracks)
     W = W0 * (np.eye(nt) if nt == 1 else np.array([[1.0, g], [g, 1.0]]))
     P = solve_continuous_lyapunov(rr.A, -rr.B @ W @ rr.B.T)
@@ -483,8 +485,6 @@ def stationary_variance_lyapunov(
     B = ss.B.reshape((flat,) + ss.B.shape[-2:])
     C = ss.C.reshape((flat,) + ss.C.shape[-2:])
     D = ss.D.reshape((flat,) + ss.D.shape[-2:])
-    from scipy.linalg import solve_continuous_lyapunov
-
     p = C.shape[-2]
     _check_stable(ss)
     out = np.empty((flat, p))
