@@ -235,8 +235,8 @@ def test_write_bag_from_messages_uses_rig_qos_and_bare_mcap(tmp_path: Path) -> N
     assert bag.config == {"seed": 1}
     assert "rosbag2" in bag.metadata  # metadata.yaml text embedded for bare files
     cols = bag.columns
-    assert cols["zs_fl"].shape == (3,) and cols["contact_fr"].tolist() == [True, False, True]
-    assert np.allclose(cols["x"], [0.0, 0.02, 0.04])
+    assert cols["body_z_m_fl"].shape == (3,) and cols["contact_fr"].tolist() == [True, False, True]
+    assert np.allclose(cols["distance_m"], [0.0, 0.02, 0.04])
 
 
 def test_columns_two_corners_and_road_assembly() -> None:
@@ -271,9 +271,9 @@ def test_columns_two_corners_and_road_assembly() -> None:
         for k in range(4)
     ]
     cols = vehicle_state_columns(states)
-    assert "zs_f" in cols and "zs_r" in cols and "zs_fl" not in cols
-    assert "heave_acc" in cols and "pitch" in cols and "roll" not in cols  # as the CSV
-    assert cols["travel_r"].tolist() == [0, -1, -2, -3]
+    assert "body_z_m_f" in cols and "body_z_m_r" in cols and "body_z_m_fl" not in cols
+    assert "heave_acc_mps2" in cols and "pitch_rad" in cols and "roll_rad" not in cols  # as the CSV
+    assert cols["travel_m_r"].tolist() == [0, -1, -2, -3]
     segs = [
         SimpleNamespace(
             sequence=k,
@@ -314,11 +314,26 @@ def test_bag_columns_match_the_simulate_csv_and_score(tmp_path: Path) -> None:
             s.contact = [True] * 4
             bag.write("/vehicle/state", serialize_message(s), k * 1_000_000)
     cols = read_bag(tmp_path / "full").columns
-    stems = ["road", "zs", "zu", "az", "travel", "tyre_force", "static_tyre_force"]
-    stems += ["damper_force", "contact"]
+    stems = [
+        "road_z_m",
+        "body_z_m",
+        "wheel_z_m",
+        "body_az_mps2",
+        "travel_m",
+        "tyre_force_n",
+        "static_tyre_force_n",
+    ]
+    stems += ["damper_force_n", "contact"]
     corner = [f"{st}_{c}" for st in stems for c in ("fl", "fr", "rl", "rr")]
-    body = ["heave", "heave_acc", "pitch", "pitch_acc", "roll", "roll_acc"]
-    assert list(cols) == ["t", "x", *corner, *body]
+    body = [
+        "heave_m",
+        "heave_acc_mps2",
+        "pitch_rad",
+        "pitch_acc_radps2",
+        "roll_rad",
+        "roll_acc_radps2",
+    ]
+    assert list(cols) == ["sim_time_s", "distance_m", *corner, *body]
     assert all(c.dtype == np.float64 and c.shape == (4000,) for c in cols.values())
     with pytest.warns(RecordWarning, match="shorter"):  # 4 s is a short record
         result = score_time_history(cols)

@@ -72,9 +72,9 @@ def test_monte_carlo_rms_matches_stationary_theory(runs):
     mean_square = np.array(
         [
             [
-                np.mean(c["az"] ** 2),
-                np.mean(c["travel"] ** 2),
-                np.mean((c["tyre_force"] - c["static_tyre_force"]) ** 2),
+                np.mean(c["body_az_mps2"] ** 2),
+                np.mean(c["travel_m"] ** 2),
+                np.mean((c["tyre_force_n"] - c["static_tyre_force_n"]) ** 2),
             ]
             for c in cols
         ]
@@ -140,7 +140,11 @@ def test_two_track_monte_carlo_uses_the_generator_coherence():
         c = res.columns()
         keep = res.t >= TRANSIENT_S - 1e-9
         y = np.column_stack(
-            [c["heave_acc"], c["roll_acc"], c["tyre_force_rr"] - c["static_tyre_force_rr"]]
+            [
+                c["heave_acc_mps2"],
+                c["roll_acc_radps2"],
+                c["tyre_force_n_rr"] - c["static_tyre_force_n_rr"],
+            ]
         )
         ms.append(np.mean(y[keep] ** 2, axis=0))
     mc = np.sqrt(np.mean(ms, axis=0))
@@ -157,9 +161,9 @@ if __name__ == "__main__":  # tools/run python tests/test_crosscheck_random.py: 
     ms = np.array(
         [
             [
-                np.mean(c["az"] ** 2),
-                np.mean(c["travel"] ** 2),
-                np.mean((c["tyre_force"] - c["static_tyre_force"]) ** 2),
+                np.mean(c["body_az_mps2"] ** 2),
+                np.mean(c["travel_m"] ** 2),
+                np.mean((c["tyre_force_n"] - c["static_tyre_force_n"]) ** 2),
             ]
             for c in cols
         ]

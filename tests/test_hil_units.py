@@ -163,11 +163,13 @@ def test_scorecard_settling_time_is_the_metrics_definition():
     t = np.arange(0.0, 10.0, 1e-3)
     az = np.where(t >= 1.0, np.exp(-(t - 1.0)) * np.sin(2 * np.pi * (t - 1.0)), 0.0)
     scenario = hil.Scenario("bump", "bump", "flat", 10.0, 10.0, event_at_m=10.0)
-    ts = hil.scenario_metrics({"t": t, "az": az}, scenario)["settling_time_s"]
+    ts = hil.scenario_metrics({"sim_time_s": t, "body_az_mps2": az}, scenario)["settling_time_s"]
     # 2 % band of the peak (~0.86 at t ~ 1.23 s): exp(-x) = 0.0172 -> x ~ 4.06 s, the last
     # exit within half a period before
     assert 3.5 < ts < 4.1
-    never = hil.scenario_metrics({"t": t, "az": np.sin(t)}, scenario)["settling_time_s"]
+    never = hil.scenario_metrics({"sim_time_s": t, "body_az_mps2": np.sin(t)}, scenario)[
+        "settling_time_s"
+    ]
     assert never is None
 
 

@@ -51,7 +51,11 @@ def test_performance_index_terms_eq8():
 
 def test_objectives_f1_f3():
     res = vm.objectives_f1_f3(np.array([3.0, -3.0]), np.array([4000.0, 4200.0]), [0.1, -0.1])
-    assert res == {"f1": pytest.approx(3.0), "f2": pytest.approx(4100.0), "f3": pytest.approx(0.1)}
+    assert res == {
+        "f1_mps2": pytest.approx(3.0),
+        "f2_n": pytest.approx(4100.0),
+        "f3_m": pytest.approx(0.1),
+    }
 
 
 def test_settling_time_of_damped_oscillation():

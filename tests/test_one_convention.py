@@ -53,7 +53,7 @@ def test_csv_and_offline_bag_hold_and_score_the_same(tmp_path, capsys, vehicle, 
     bag = _offline(tmp_path, vehicle, law, "mcap")
     a, _ = read_columns(csv)
     b, _ = read_columns(bag)
-    assert a["t"].size == 2001  # states 0 .. N
+    assert a["sim_time_s"].size == 2001  # states 0 .. N
     _assert_same_columns(a, b, rtol=0.0)
     assert _score(capsys, csv, vehicle) == _score(capsys, bag, vehicle)
 

@@ -129,7 +129,7 @@ def test_time_domain_run_outputs_and_resimulation(tmp_path: Path) -> None:
     acc = []
     for seed in range(12):
         r = simulate(knee, f"iso8608:C,seed={100 + seed}", speed_mps=20.0, duration_s=6.0)
-        a = r.columns()["az"][1000:]
+        a = r.columns()["body_az_mps2"][1000:]
         acc.append(np.mean(a * a))
     ev = PopulationEvaluator(p).metrics(res.X[i : i + 1], runs=True)
     per_run = ev["body_acc_rms_mps2@runs"][0] ** 2
@@ -164,7 +164,7 @@ def test_process_pool_and_bags_give_identical_metrics(tmp_path: Path) -> None:
     )
     pb = problem_from_dict(TIME | {"excitation": {"bags": [str(bag)]}})
     m = PopulationEvaluator(pb).metrics(pb.nominal[None])
-    a = run.columns()["az"]
+    a = run.columns()["body_az_mps2"]
     k0 = 1000
     np.testing.assert_allclose(
         m["body_acc_rms_mps2"][0], np.sqrt(np.mean(a[k0:-1] ** 2)), rtol=2e-3
@@ -363,7 +363,9 @@ def test_weighted_acceleration_matches_the_iso2631_filter_on_a_simulated_run() -
         dt_s=dt,
         road_arrays=(rz[1], rv[1]),
     )
-    az = r.columns()["az"][k0 : rz.shape[1]]  # the states the evaluator scores: k0 .. N - 1
+    az = r.columns()["body_az_mps2"][
+        k0 : rz.shape[1]
+    ]  # the states the evaluator scores: k0 .. N - 1
     aw = apply_weighting(az, 1.0 / dt, "k")[int(1.0 / dt) :]
     np.testing.assert_allclose(m["aw_mps2@runs"][0, 1], np.sqrt(np.mean(aw**2)), rtol=1e-6)
     # Wk is about 1 at 4-8 Hz (up to 1.05) where this inerter-heavy design shakes most
@@ -417,7 +419,7 @@ def test_batch_peak_damper_force_equals_the_scalar_simulator(preset: str) -> Non
                 v, None, speed_mps=speed, duration_s=n * dt, dt_s=dt, road_arrays=(rz[r], rv[r])
             )
             c = run.columns()
-            ref = [np.max(np.abs(c["damper_force" + s][k0:n])) for s in v.corner_suffixes]
+            ref = [np.max(np.abs(c["damper_force_n" + s][k0:n])) for s in v.corner_suffixes]
             np.testing.assert_allclose(peak[d, r], ref, rtol=1e-9, err_msg=f"{preset} {d} {r}")
     assert len(np.unique(peak[:, 0, 0])) == 3  # the statistic follows the design
 

@@ -65,6 +65,6 @@ def test_replay_publishes_every_recorded_state(tmp_path):
         rclpy.try_shutdown(context=ctx)
     steps = [m.step for m in got]
     # the player waits --delay for discovery: every state arrives, in order
-    assert steps == list(range(recorded["t"].size))
+    assert steps == list(range(recorded["sim_time_s"].size))
     k = steps[-1]
-    assert got[-1].body_z_m[0] == recorded["zs"][k]
+    assert got[-1].body_z_m[0] == recorded["body_z_m"][k]

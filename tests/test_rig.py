@@ -84,7 +84,7 @@ def test_lockstep_equals_offline_and_repeats_on_the_recorded_road(tmp_path):
     assert r2.returncode == 0, r2.stderr
     live1 = read_bag(out1).columns
     live2 = read_bag(out2).columns
-    assert live1["t"].size == 2001
+    assert live1["sim_time_s"].size == 2001
     assert_same_states(live1, live2, rtol=0.0)
     offline = offline_states("verros2005", "iso8608:C", 3, "skyhook-onoff", 20.0, 2.0)
     assert_same_states(live1, offline)
@@ -162,7 +162,7 @@ def test_controller_killed_mid_run_does_not_hang(tmp_path):
     params = yaml.safe_load((out.parent / (out.name + ".logs") / "params.yaml").read_text())
     assert params["sim_node"]["ros__parameters"]["wait_subscribers"] == 4
     bag = read_bag(out)
-    assert bag.columns["t"].size == 2001
+    assert bag.columns["sim_time_s"].size == 2001
     status = bag.messages("/rig/status")[-1]
     assert status.missed_commands >= 1600
     assert status.failsafe_active
@@ -172,7 +172,7 @@ def test_controller_killed_mid_run_does_not_hang(tmp_path):
     steps, az = series(read_rrd(rrd), "plots/body_acc/az")
     assert steps[0] == 0 and steps[-1] == 2000
     k = int(np.searchsorted(steps, 1500))
-    assert az[k] == pytest.approx(bag.columns["az"][steps[k]], rel=1e-12)
+    assert az[k] == pytest.approx(bag.columns["body_az_mps2"][steps[k]], rel=1e-12)
 
 
 def test_realtime_run_records_its_timing(tmp_path):
@@ -186,7 +186,7 @@ def test_realtime_run_records_its_timing(tmp_path):
     out, r = run_rig(tmp_path, "rt", 84, "--mode", "realtime", "--duration", "10", timeout=240)
     assert r.returncode == 0, r.stderr
     bag = read_bag(out)
-    assert bag.columns["t"].size == 10001
+    assert bag.columns["sim_time_s"].size == 10001
     statuses = bag.messages("/rig/status")
     assert len(statuses) >= 10
     last = statuses[-1]

@@ -14,16 +14,16 @@ from suspension_sim.model.simulate import road_inputs, simulate, write_csv
 from suspension_sim.model.vehicle_file import load_vehicle
 
 QUARTER_COLUMNS = [
-    "t",
-    "x",
-    "road",
-    "zs",
-    "zu",
-    "az",
-    "travel",
-    "tyre_force",
-    "static_tyre_force",
-    "damper_force",
+    "sim_time_s",
+    "distance_m",
+    "road_z_m",
+    "body_z_m",
+    "wheel_z_m",
+    "body_az_mps2",
+    "travel_m",
+    "tyre_force_n",
+    "static_tyre_force_n",
+    "damper_force_n",
     "contact",
 ]
 
@@ -49,15 +49,15 @@ def test_quarter_car_csv_columns_and_values(tmp_path):
     assert header == QUARTER_COLUMNS
     assert data.shape == (3001, len(header))  # states 0 .. N
     col = {h: data[:, i] for i, h in enumerate(header)}
-    np.testing.assert_allclose(col["t"], np.arange(3001) * 1e-3, atol=1e-12)
-    np.testing.assert_allclose(col["x"], 30.0 * col["t"], atol=1e-9)
-    np.testing.assert_allclose(col["travel"], col["zs"] - col["zu"], atol=1e-9)
-    assert np.all(col["tyre_force"] >= 0.0)
-    assert np.all(col["tyre_force"][col["contact"] == 0] == 0.0)
+    np.testing.assert_allclose(col["sim_time_s"], np.arange(3001) * 1e-3, atol=1e-12)
+    np.testing.assert_allclose(col["distance_m"], 30.0 * col["sim_time_s"], atol=1e-9)
+    np.testing.assert_allclose(col["travel_m"], col["body_z_m"] - col["wheel_z_m"], atol=1e-9)
+    assert np.all(col["tyre_force_n"] >= 0.0)
+    assert np.all(col["tyre_force_n"][col["contact"] == 0] == 0.0)
     assert set(np.unique(col["contact"])) == {0.0, 1.0}
-    assert col["road"][0] == 0.0 and col["road"][-1] == pytest.approx(0.1)
-    np.testing.assert_allclose(col["static_tyre_force"], 435 * 9.81)
-    np.testing.assert_allclose(col["az"], res.acc[:, 0], rtol=1e-9, atol=1e-9)
+    assert col["road_z_m"][0] == 0.0 and col["road_z_m"][-1] == pytest.approx(0.1)
+    np.testing.assert_allclose(col["static_tyre_force_n"], 435 * 9.81)
+    np.testing.assert_allclose(col["body_az_mps2"], res.acc[:, 0], rtol=1e-9, atol=1e-9)
 
 
 def test_full_car_columns_carry_corner_suffixes_and_body_angles(tmp_path):
@@ -66,18 +66,25 @@ def test_full_car_columns_carry_corner_suffixes_and_body_angles(tmp_path):
     for base in QUARTER_COLUMNS[2:]:
         for suf in ("_fl", "_fr", "_rl", "_rr"):
             assert base + suf in header
-    for extra in ("pitch", "pitch_acc", "roll", "roll_acc", "heave", "heave_acc"):
+    for extra in (
+        "pitch_rad",
+        "pitch_acc_radps2",
+        "roll_rad",
+        "roll_acc_radps2",
+        "heave_m",
+        "heave_acc_mps2",
+    ):
         assert extra in header
     assert data.shape == (201, len(header))
     half = simulate(
         "astra-half", "sine:amplitude=0.02,wavelength=5", speed_mps=10.0, duration_s=0.5
     )
     cols = half.columns()
-    assert "travel_f" in cols and "travel_r" in cols and "roll" not in cols
+    assert "travel_m_f" in cols and "travel_m_r" in cols and "roll_rad" not in cols
     # the rear wheel sees the front wheel's road one wheelbase later
     lag = int(round(half.vehicle.body.wheelbase_m / 10.0 / 1e-3))
-    assert np.all(cols["road_r"][:lag] == 0.0)  # flat before the road starts
-    np.testing.assert_allclose(cols["road_r"][lag + 5 :], cols["road_f"][5:-lag], atol=2e-4)
+    assert np.all(cols["road_z_m_r"][:lag] == 0.0)  # flat before the road starts
+    np.testing.assert_allclose(cols["road_z_m_r"][lag + 5 :], cols["road_z_m_f"][5:-lag], atol=2e-4)
 
 
 def test_summary_reports_static_forces_rms_travel_and_hop():

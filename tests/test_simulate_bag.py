@@ -18,17 +18,17 @@ def test_bag_and_csv_of_a_passive_run_agree(tmp_path, vehicle):
     csv = read_csv_columns(tmp_path / "run.csv")
     bag = read_bag(tmp_path / "run.mcap")
     cols = bag.columns
-    n = csv["t"].size
+    n = csv["sim_time_s"].size
     assert n == 2501  # states 0 .. N, in both
     assert list(cols) == list(csv)
     assert {
-        "t",
-        "x",
-        "travel"
+        "sim_time_s",
+        "distance_m",
+        "travel_m"
         if vehicle == "verros2005"
-        else "travel_fl"
+        else "travel_m_fl"
         if vehicle == "semar-t"
-        else "travel_f",
+        else "travel_m_f",
     } <= set(csv)
     for key in csv:
         np.testing.assert_array_equal(cols[key], csv[key], err_msg=key)

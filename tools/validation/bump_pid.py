@@ -9,7 +9,7 @@ the sprung-mass displacement (Table VII) and its peak (section V, text).
 Here each bump is a road of its own (the event of
 :func:`road_publisher.events.seed003_bump_set` at :data:`BUMP_AT_M`), the run lasts
 :data:`DURATION_S`, and the numbers are those of :func:`suspension_sim.metrics.score.
-score_time_history` (what ``ridelab score`` prints): ``settling_time`` (2 % band of the largest
+score_time_history` (what ``ridelab score`` prints): ``settling_time_s`` (2 % band of the largest
 deviation from the final road height, from the start of the event; the quarter-car rig paper gives
 no criterion) and the peak of the body displacement ``max(zs)``.
 
@@ -94,7 +94,7 @@ def bump_response(profile, controller="passive", length_m=TABLE_VI_WIDTH_M, vehi
         s = score_time_history(
             res.columns(), masses={"m2_kg": v.body.mass_kg, "k2_npm": v.linear_corners()[0].k_npm}
         )
-    st = s.get("settling_time")
+    st = s.get("settling_time_s")
     return BumpResult(
         profile,
         ctl.spec() if ctl is not None else "passive",

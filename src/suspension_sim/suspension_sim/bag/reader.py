@@ -2,7 +2,8 @@
 
 Messages are decoded with the ``rosbags`` CDR deserialiser from the schemas stored in the
 file, so a bag needs nothing installed to be read. ``Bag.columns`` holds ``/vehicle/state``
-as the ``ridelab simulate`` CSV columns (``t, x, road_fl, zs_fl, ...``), which the scorer
+as the ``ridelab simulate`` CSV columns (``sim_time_s, distance_m, road_z_m_fl, ...``: the
+message's field names, :mod:`suspension_sim.model.channels`), which the scorer
 (:func:`suspension_sim.metrics.score.score_time_history`) takes as it takes a CSV.
 """
 
@@ -18,35 +19,16 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from suspension_sim.bag.writer import CONFIG_METADATA, SOFTWARE_METADATA, config_from_metadata
+from suspension_sim.model.channels import (
+    BODY_CHANNELS,
+    CORNER_CHANNELS,
+    CORNERS,
+    DISTANCE,
+    TIME,
+    corner_channel,
+)
 
 MCAP_MAGIC = b"\x89MCAP0\r\n"
-
-#: Corner suffixes of the CSV columns by ``corner_count``.
-CORNER_SUFFIXES = {1: ("",), 2: ("_f", "_r"), 4: ("_fl", "_fr", "_rl", "_rr")}
-
-#: CSV column stem -> VehicleState per-corner field.
-CORNER_COLUMNS = {
-    "road": "road_z_m",
-    "zs": "body_z_m",
-    "zu": "wheel_z_m",
-    "az": "body_az_mps2",
-    "travel": "travel_m",
-    "tyre_force": "tyre_force_n",
-    "static_tyre_force": "static_tyre_force_n",
-    "damper_force": "damper_force_n",
-    "contact": "contact",
-}
-
-#: Body columns of half and full cars (CSV column -> VehicleState field); ``roll*`` only for
-#: full cars, as in ``ridelab simulate``.
-BODY_COLUMNS = {
-    "heave": "heave_m",
-    "heave_acc": "heave_acc_mps2",
-    "pitch": "pitch_rad",
-    "pitch_acc": "pitch_acc_radps2",
-    "roll": "roll_rad",
-    "roll_acc": "roll_acc_radps2",
-}
 
 STATE_TOPIC = "/vehicle/state"
 SEGMENT_TOPIC = "/road/segments"
@@ -351,17 +333,18 @@ class Bag:
 
 
 def _state_field_names() -> list[str]:
-    return ["corner_count", "sim_time_s", "distance_m", *CORNER_COLUMNS.values(),
-            *BODY_COLUMNS.values()]  # fmt: skip
+    return ["corner_count", TIME, DISTANCE, *CORNER_CHANNELS, *BODY_CHANNELS]
 
 
 def columns_from_fields(f: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
     """``ridelab simulate`` CSV columns from VehicleState fields ``{field: (n,) or (n, 4)}``.
 
-    ``t, x``, then per corner ``road, zs, zu, az, travel, tyre_force, static_tyre_force,
-    damper_force, contact`` with the suffixes ``_fl _fr _rl _rr`` (4 corners), ``_f _r`` (2)
-    or none (quarter car), then ``heave, heave_acc, pitch, pitch_acc`` (half and full car)
-    and ``roll, roll_acc`` (full car). All float64 in SI units; ``contact`` is 0/1.
+    ``sim_time_s, distance_m``, then per corner ``road_z_m, body_z_m, wheel_z_m,
+    body_az_mps2, travel_m, tyre_force_n, static_tyre_force_n, damper_force_n, contact``
+    (:data:`~suspension_sim.model.channels.CORNER_CHANNELS`) with the corner suffixes
+    ``_fl _fr _rl _rr`` (4 corners), ``_f _r`` (2) or none (quarter car), then ``heave_m,
+    heave_acc_mps2, pitch_rad, pitch_acc_radps2`` (half and full car) and ``roll_rad,
+    roll_acc_radps2`` (full car). All float64 in SI units; ``contact`` is 0/1.
 
     Raises
     ------
@@ -369,23 +352,23 @@ def columns_from_fields(f: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
         If ``corner_count`` changes within the record or is not 1, 2 or 4.
     """
     counts = sorted({int(c) for c in np.unique(f["corner_count"])})
-    if len(counts) != 1 or (n := counts[0]) not in CORNER_SUFFIXES:
+    if len(counts) != 1 or (n := counts[0]) not in CORNERS:
         raise ValueError(
             f"VehicleState 'corner_count': {counts} is not allowed "
             "(one of 1, 2, 4, constant over the bag)"
         )
     out: dict[str, np.ndarray] = {
-        "t": np.asarray(f["sim_time_s"], dtype=np.float64).reshape(-1),
-        "x": np.asarray(f["distance_m"], dtype=np.float64).reshape(-1),
+        TIME: np.asarray(f[TIME], dtype=np.float64).reshape(-1),
+        DISTANCE: np.asarray(f[DISTANCE], dtype=np.float64).reshape(-1),
     }
-    for stem, attr in CORNER_COLUMNS.items():
-        block = np.asarray(f[attr], dtype=np.float64)
-        for i, suffix in enumerate(CORNER_SUFFIXES[n]):
-            out[stem + suffix] = np.ascontiguousarray(block[:, i])
+    for name in CORNER_CHANNELS:
+        block = np.asarray(f[name], dtype=np.float64)
+        for i, corner in enumerate(CORNERS[n]):
+            out[corner_channel(name, corner)] = np.ascontiguousarray(block[:, i])
     if n > 1:
-        for col, attr in BODY_COLUMNS.items():
-            if n == 4 or not col.startswith("roll"):
-                out[col] = np.asarray(f[attr], dtype=np.float64).reshape(-1)
+        for name in BODY_CHANNELS:
+            if n == 4 or not name.startswith("roll"):
+                out[name] = np.asarray(f[name], dtype=np.float64).reshape(-1)
     return out
 
 

@@ -109,43 +109,10 @@ def _fmt(v) -> str:
     return str(v)
 
 
-#: Units of the scalar keys for the table output.
-UNITS = {
-    "duration_s": "s",
-    "fs_hz": "Hz",
-    "body_acc_rms": "m/s^2",
-    "body_acc_peak_to_peak": "m/s^2",
-    "aw": "m/s^2",
-    "aw_x": "m/s^2",
-    "aw_y": "m/s^2",
-    "aw_pitch": "rad/s^2",
-    "aw_roll": "rad/s^2",
-    "aw_health": "m/s^2",
-    "vibration_total_value": "m/s^2",
-    "vdv": "m/s^1.75",
-    "mtvv": "m/s^2",
-    "mtvv_exponential": "m/s^2",
-    "a8": "m/s^2",
-    "a8_hours_to_action": "h",
-    "a8_hours_to_limit": "h",
-    "suspension_travel_rms": "m",
-    "suspension_travel_max": "m",
-    "suspension_travel_peak_to_peak": "m",
-    "static_tyre_force": "N",
-    "dynamic_tyre_force_rms": "N",
-    "f1": "m/s^2",
-    "f2": "N",
-    "f3": "m",
-    "settling_time": "s",
-    "event_start_time": "s",
-    "body_displacement_peak_to_peak": "m",
-    "pitch_rms": "rad",
-    "roll_rms": "rad",
-}
-
-
 def format_table(res: dict) -> str:
-    """Readable table of a score dict."""
+    """Readable table of a score dict (units from the keys' suffixes)."""
+    from suspension_sim.model.channels import unit_of
+
     lines = []
     width = 40
     for key, value in res.items():
@@ -158,8 +125,7 @@ def format_table(res: dict) -> str:
             "rainflow_range_mean",
         ):
             continue
-        unit = UNITS.get(key, "")
-        lines.append(f"{key:<{width}} {_fmt(value)} {unit}".rstrip())
+        lines.append(f"{key:<{width}} {_fmt(value)} {unit_of(key)}".rstrip())
     hg = res["health_guidance"]
     lines.append(
         f"{'health_guidance (ISO 2631-1 Annex B)':<{width}} {hg['zone']} the caution zone "
@@ -176,10 +142,10 @@ def format_table(res: dict) -> str:
         for key, value in corner.items():
             if key == "rainflow_range_mean":
                 continue
-            lines.append(f"  {key:<{width - 2}} {_fmt(value)} {UNITS.get(key, '')}".rstrip())
+            lines.append(f"  {key:<{width - 2}} {_fmt(value)} {unit_of(key)}".rstrip())
     lines.append(
-        "1/3-octave band r.m.s. of az, m/s^2, with the ISO 2631:1985 boundaries for "
-        f"{res['third_octave_boundaries_exposure_hours']:g} h (EL / FDP / RCB):"
+        "1/3-octave band r.m.s. of body_az_mps2, m/s^2, with the ISO 2631:1985 boundaries for "
+        f"{res['third_octave_exposure_h']:g} h (EL / FDP / RCB):"
     )
     lines.append(f"  {'fc Hz':>7} {'rms':>11} {'EL':>8} {'FDP':>8} {'RCB':>8}")
     for b in res["third_octave"]:
@@ -188,8 +154,8 @@ def format_table(res: dict) -> str:
             return f"{v:8.3g}" if v is not None else f"{'-':>8}"
 
         lines.append(
-            f"  {b['fc']:>7g} {b['rms']:11.4g} {c(b['exposure_limit'])} "
-            f"{c(b['fatigue_decreased_proficiency'])} {c(b['reduced_comfort'])}"
+            f"  {b['fc_hz']:>7g} {b['rms_mps2']:11.4g} {c(b['exposure_limit_mps2'])} "
+            f"{c(b['fatigue_decreased_proficiency_mps2'])} {c(b['reduced_comfort_mps2'])}"
         )
     return "\n".join(lines)
 

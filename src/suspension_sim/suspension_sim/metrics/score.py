@@ -1,17 +1,20 @@
 """Score one time history: every metric of ``suspension_sim.metrics`` in one dict.
 
-The input is a plain mapping ``column name -> 1-D numpy array`` so that any reader (the CSV
-of ``ridelab simulate``, an MCAP bag) can feed it.  Column names and units (SI):
+The input is a plain mapping ``channel name -> 1-D numpy array`` so that any reader (the CSV
+of ``ridelab simulate``, an MCAP bag) can feed it.  Channels are named as the ``VehicleState``
+fields (:mod:`suspension_sim.model.channels`, docs/vocabulary.md), in SI units:
 
-``t`` (s, required), ``az`` (body vertical acceleration, m/s^2, required), ``ax``, ``ay``
-(m/s^2), ``zs`` (body displacement, m), ``pitch``, ``roll`` (rad), ``pitch_acc``,
-``roll_acc`` (rad/s^2), ``x`` (m), ``heave`` (m) and ``heave_acc`` (m/s^2) of the body's
-centre of mass; per wheel ``road``, ``zu`` (m), ``travel`` (m), ``tyre_force``,
-``static_tyre_force``, ``damper_force`` (N), ``contact`` (0/1), and the body above the wheel
-``zs`` (m), ``az`` (m/s^2), either without suffix (quarter car) or with the corner suffixes
-``_fl _fr _rl _rr`` (full car) or ``_f _r`` (half car).  A half or full car record of
-``ridelab simulate`` has no plain ``az``: its ``heave_acc`` (centre of mass, as Klockiewicz et al.
-2019 evaluates comfort) is used, and ``heave`` for ``zs``.
+``sim_time_s`` (required), ``body_az_mps2`` (body vertical acceleration, required),
+``body_ax_mps2``, ``body_ay_mps2``, ``body_z_m``, ``pitch_rad``, ``roll_rad``,
+``pitch_acc_radps2``, ``roll_acc_radps2``, ``distance_m``, ``heave_m`` and
+``heave_acc_mps2`` of the body's centre of mass; per wheel ``road_z_m``, ``wheel_z_m``,
+``travel_m``, ``tyre_force_n``, ``static_tyre_force_n``, ``damper_force_n``, ``contact``
+(0/1), and the body above the wheel ``body_z_m``, ``body_az_mps2``, either without suffix
+(quarter car) or with the corner suffixes ``_fl _fr _rl _rr`` (full car) or ``_f _r`` (half
+car).  A half or full car record of ``ridelab simulate`` has no plain ``body_az_mps2``: its
+``heave_acc_mps2`` (centre of mass, as Klockiewicz et al. 2019 evaluates comfort) is used,
+and ``heave_m`` for ``body_z_m``.  Metric keys carry their units (``aw_mps2``,
+``travel_rms_m``; docs/vocabulary.md).
 """
 
 from __future__ import annotations
@@ -23,18 +26,21 @@ from collections.abc import Mapping
 import numpy as np
 
 from suspension_sim.metrics import exposure, fatigue, iso2631, vehicle_metrics
+from suspension_sim.model.channels import (
+    BODY_CHANNELS,
+    CORNER_CHANNELS,
+    DISTANCE,
+    EXTRA_BODY_CHANNELS,
+    TIME,
+    canonical_columns,
+)
 
+AZ, ZS = "body_az_mps2", "body_z_m"
 #: Columns that belong to the body (no corner suffix).
-BODY_COLUMNS = frozenset(
-    {"t", "x", "az", "ax", "ay", "zs", "pitch", "roll", "pitch_acc", "roll_acc", "heave",
-     "heave_acc"}
-)  # fmt: skip
-#: Columns that exist once per wheel (no suffix for a quarter car; ``zs`` and ``az`` without
-#: suffix are the body of a quarter car).
-CORNER_COLUMNS = frozenset(
-    {"road", "zu", "travel", "tyre_force", "static_tyre_force", "damper_force", "contact",
-     "zs", "az"}
-)  # fmt: skip
+BODY_COLUMNS = frozenset({TIME, DISTANCE, AZ, ZS, *BODY_CHANNELS, *EXTRA_BODY_CHANNELS})
+#: Columns that exist once per wheel (no suffix for a quarter car; ``body_z_m`` and
+#: ``body_az_mps2`` without suffix are the body of a quarter car).
+CORNER_COLUMNS = frozenset(CORNER_CHANNELS)
 #: Allowed corner suffix sets.
 CORNER_SETS = {"full car": ("fl", "fr", "rl", "rr"), "half car": ("f", "r")}
 _ALL_SUFFIXES = ("fl", "fr", "rl", "rr", "f", "r")
@@ -71,21 +77,26 @@ def split_columns(columns: Mapping[str, np.ndarray]) -> tuple[dict, dict, list[s
             corners.setdefault(suffix, {})[base] = values
             continue
         ignored.append(name)
-    suffixes = set(corners) - {""}
-    if suffixes:
-        full = suffixes & set(CORNER_SETS["full car"])
-        half = suffixes & set(CORNER_SETS["half car"])
-        if full and half:
-            raise ValueError(
-                f"corner suffixes {sorted(suffixes)} mix a half car (_f _r) and a full car "
-                "(_fl _fr _rl _rr)"
-            )
-        if "" in corners:
-            raise ValueError(
-                f"columns {sorted(corners[''])} have no corner suffix although others have "
-                f"{sorted('_' + s for s in suffixes)}"
-            )
+    _check_suffixes(corners)
     return body, corners, ignored
+
+
+def _check_suffixes(corners: dict) -> None:
+    suffixes = set(corners) - {""}
+    if not suffixes:
+        return
+    full = suffixes & set(CORNER_SETS["full car"])
+    half = suffixes & set(CORNER_SETS["half car"])
+    if full and half:
+        raise ValueError(
+            f"corner suffixes {sorted(suffixes)} mix a half car (_f _r) and a full car "
+            "(_fl _fr _rl _rr)"
+        )
+    if "" in corners:
+        raise ValueError(
+            f"columns {sorted(corners[''])} have no corner suffix although others have "
+            f"{sorted('_' + s for s in suffixes)}"
+        )
 
 
 def _check_columns(columns: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
@@ -106,25 +117,65 @@ def _check_columns(columns: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
                 f"column {name!r}: value {a[i]!r} at row {i} is not allowed (must be finite)"
             )
         out[name] = a
-    if "az" not in out and "heave_acc" in out:
-        out["az"] = out["heave_acc"]
-    if "zs" not in out and "heave" in out:
-        out["zs"] = out["heave"]
-    for required in ("t", "az"):
+    if AZ not in out and "heave_acc_mps2" in out:
+        out[AZ] = out["heave_acc_mps2"]
+    if ZS not in out and "heave_m" in out:
+        out[ZS] = out["heave_m"]
+    for required in (TIME, AZ):
         if required not in out:
             raise ValueError(
-                f"column {required!r} is missing (needed: 't' in s and 'az' in m/s^2, or "
-                f"'heave_acc' for a half or full car; found: {', '.join(out) or 'none'})"
+                f"column {required!r} is missing (needed: {TIME!r} in s and {AZ!r} in m/s^2, "
+                f"or 'heave_acc_mps2' for a half or full car; found: {', '.join(out) or 'none'})"
             )
     return out
 
 
 def _static_force(corner: dict) -> float | None:
-    if "static_tyre_force" in corner:
-        return float(np.mean(corner["static_tyre_force"]))
-    if "tyre_force" in corner:
-        return float(np.mean(corner["tyre_force"]))
+    if "static_tyre_force_n" in corner:
+        return float(np.mean(corner["static_tyre_force_n"]))
+    if "tyre_force_n" in corner:
+        return float(np.mean(corner["tyre_force_n"]))
     return None
+
+
+def _travel_metrics(travel, travel_limit_m) -> dict:
+    st = vehicle_metrics.suspension_travel_stats(travel, travel_limit_m)
+    out = {
+        "travel_rms_m": st["rms_m"],
+        "travel_max_m": st["max_abs_m"],
+        "travel_peak_to_peak_m": vehicle_metrics.peak_to_peak(travel),
+    }
+    if "fraction_beyond_limit" in st:
+        out["travel_beyond_limit_share"] = st["fraction_beyond_limit"]
+    return out
+
+
+def _tyre_metrics(corner: dict) -> dict:
+    f_stat = _static_force(corner)
+    fd = vehicle_metrics.dynamic_tyre_force(corner["tyre_force_n"], f_stat)
+    out = {"static_tyre_force_n": f_stat, "dyn_tyre_force_rms_n": iso2631.rms(fd)}
+    if f_stat is not None and f_stat > 0:
+        dlc = float(vehicle_metrics.dlc_from_rms(out["dyn_tyre_force_rms_n"], f_stat))
+        out["dlc"] = dlc
+        out["dlc_rating"] = vehicle_metrics.dlc_rating(dlc)
+    return out
+
+
+def _fatigue_metrics(load, load_name, sn_exponent, rainflow_bins) -> dict:
+    out: dict = {"rainflow_cycles": fatigue.cycle_count(load), "rainflow_load": load_name}
+    if sn_exponent is not None:
+        out["miner_damage_relative"] = fatigue.miner_damage(load, sn_exponent)
+        out["sn_exponent"] = float(sn_exponent)
+    if rainflow_bins is not None:
+        counts, r_edges, m_edges = fatigue.range_mean_matrix(
+            load, int(rainflow_bins), int(rainflow_bins)
+        )
+        out["rainflow_range_mean"] = {
+            "counts": counts.tolist(),
+            "range_edges_n": r_edges.tolist(),
+            "mean_edges_n": m_edges.tolist(),
+        }
+    return out
 
 
 def _corner_metrics(
@@ -136,56 +187,31 @@ def _corner_metrics(
     rainflow_bins=None,
 ):
     out: dict = {}
-    if "az" in corner and fs_hz is not None:
-        out["body_acc_rms"] = iso2631.rms(corner["az"])
-        out["aw"] = iso2631.rms(iso2631.apply_weighting(corner["az"], fs_hz, "k"))
-    if "zs" in corner:
-        out["body_displacement_peak_to_peak"] = vehicle_metrics.peak_to_peak(corner["zs"])
-    if "travel" in corner:
-        st = vehicle_metrics.suspension_travel_stats(corner["travel"], travel_limit_m)
-        out["suspension_travel_rms"] = st["rms_m"]
-        out["suspension_travel_max"] = st["max_abs_m"]
-        out["suspension_travel_peak_to_peak"] = vehicle_metrics.peak_to_peak(corner["travel"])
-        if "fraction_beyond_limit" in st:
-            out["suspension_travel_fraction_beyond_limit"] = st["fraction_beyond_limit"]
-    if "tyre_force" in corner:
-        f_stat = _static_force(corner)
-        fd = vehicle_metrics.dynamic_tyre_force(corner["tyre_force"], f_stat)
-        out["static_tyre_force"] = f_stat
-        out["dynamic_tyre_force_rms"] = iso2631.rms(fd)
-        if f_stat is not None and f_stat > 0:
-            dlc = float(vehicle_metrics.dlc_from_rms(out["dynamic_tyre_force_rms"], f_stat))
-            out["dlc"] = dlc
-            out["dlc_rating"] = vehicle_metrics.dlc_rating(dlc)
-    if "contact" in corner or "tyre_force" in corner:
-        out["wheel_hop_fraction"] = vehicle_metrics.wheel_hop_fraction(
-            corner.get("tyre_force"), corner.get("contact")
+    if AZ in corner and fs_hz is not None:
+        out["body_acc_rms_mps2"] = iso2631.rms(corner[AZ])
+        out["aw_mps2"] = iso2631.rms(iso2631.apply_weighting(corner[AZ], fs_hz, "k"))
+    if ZS in corner:
+        out["body_z_peak_to_peak_m"] = vehicle_metrics.peak_to_peak(corner[ZS])
+    if "travel_m" in corner:
+        out.update(_travel_metrics(corner["travel_m"], travel_limit_m))
+    if "tyre_force_n" in corner:
+        out.update(_tyre_metrics(corner))
+    if "contact" in corner or "tyre_force_n" in corner:
+        out["wheel_hop_share"] = vehicle_metrics.wheel_hop_fraction(
+            corner.get("tyre_force_n"), corner.get("contact")
         )
     load, load_name = suspension_force if suspension_force is not None else (None, None)
-    if load is None and "damper_force" in corner:
-        load, load_name = corner["damper_force"], "damper_force"
+    if load is None and "damper_force_n" in corner:
+        load, load_name = corner["damper_force_n"], "damper_force_n"
     if load is not None:
-        out["rainflow_cycles"] = fatigue.cycle_count(load)
-        out["rainflow_load"] = load_name
-        if sn_exponent is not None:
-            out["miner_damage_relative"] = fatigue.miner_damage(load, sn_exponent)
-            out["sn_exponent"] = float(sn_exponent)
-        if rainflow_bins is not None:
-            counts, r_edges, m_edges = fatigue.range_mean_matrix(
-                load, int(rainflow_bins), int(rainflow_bins)
-            )
-            out["rainflow_range_mean"] = {
-                "counts": counts.tolist(),
-                "range_edges": r_edges.tolist(),
-                "mean_edges": m_edges.tolist(),
-            }
+        out.update(_fatigue_metrics(load, load_name, sn_exponent, rainflow_bins))
     return out
 
 
 def _event_settling(t, body, corners) -> dict:
     """Settling time etc. for event inputs: the road ends constant over the last 20 %."""
-    roads = [c["road"] for c in corners.values() if "road" in c]
-    if not roads or "zs" not in body:
+    roads = [c["road_z_m"] for c in corners.values() if "road_z_m" in c]
+    if not roads or ZS not in body:
         return {}
     n = t.size
     tail = slice(int(0.8 * n), n)
@@ -197,19 +223,15 @@ def _event_settling(t, body, corners) -> dict:
         int(np.argmax(np.abs(r - r[0]) > 1e-9 * max(float(np.max(np.abs(r))), 1e-3))) for r in roads
     )
     t0 = float(t[start])
-    zs = body["zs"]
+    zs = body[ZS]
     final = float(np.mean([r[-1] for r in roads]))
-    out = {
-        "event_start_time": t0,
-        "settling_time": vehicle_metrics.settling_time(t, zs, t_start_s=t0, final_value=final),
-        "body_displacement_peak_to_peak": vehicle_metrics.peak_to_peak(zs),
-        "body_displacement_overshoot": vehicle_metrics.overshoot(
-            zs, initial_value=float(zs[0]), final_value=final
-        ),
+    ov = vehicle_metrics.overshoot(zs, initial_value=float(zs[0]), final_value=final)
+    return {
+        "event_start_time_s": t0,
+        "settling_time_s": vehicle_metrics.settling_time(t, zs, t_start_s=t0, final_value=final),
+        "body_z_peak_to_peak_m": vehicle_metrics.peak_to_peak(zs),
+        "body_z_overshoot": None if math.isnan(ov) else ov,
     }
-    ov = out["body_displacement_overshoot"]
-    out["body_displacement_overshoot"] = None if math.isnan(ov) else ov
-    return out
 
 
 def score_time_history(
@@ -227,7 +249,8 @@ def score_time_history(
     Parameters
     ----------
     columns : mapping of str to 1-D array
-        See the module docstring; needs at least ``t`` (s, uniformly sampled) and ``az``.
+        See the module docstring; needs at least ``sim_time_s`` (s, uniformly sampled) and
+        ``body_az_mps2`` (or ``heave_acc_mps2``).
     exposure_hours : float
         Daily exposure for the health guidance zone, A(8) and the 1985 band boundaries, h.
     travel_limit_m : float, optional
@@ -238,28 +261,57 @@ def score_time_history(
         ``m2_kg`` (sprung mass of the quarter car) and ``k2_npm`` (suspension stiffness) for
         J.  Without ``m2_kg`` it is estimated from the record
         (:func:`~suspension_sim.metrics.vehicle_metrics.sprung_mass_from_record`, needs
-        ``zs``, ``zu``, ``tyre_force`` and the static tyre force).  Without ``k2_npm`` the spring
-        force is taken as ``m2 az - damper_force`` (needs ``damper_force``).  ``g_mps2``
-        (default 9.81) sets the ``(m2 g)^2`` normalisation.
+        ``body_z_m``, ``wheel_z_m``, ``tyre_force_n`` and the static tyre force).  Without
+        ``k2_npm`` the spring force is taken as ``m2 az - damper_force`` (needs
+        ``damper_force_n``).  ``g_mps2`` (default 9.81) sets the ``(m2 g)^2`` normalisation.
     sn_exponent : float, optional
         S-N exponent for the relative Miner damage of the suspension force.
     rainflow_bins : int, optional
         With a value, also the rainflow range-mean matrix of the suspension force with that
-        many range and mean bins (``rainflow_range_mean``: ``counts[i][j]``, ``range_edges``,
-        ``mean_edges``; Klockiewicz et al. 2019, Figure 18).
+        many range and mean bins (``rainflow_range_mean``: ``counts[i][j]``,
+        ``range_edges_n``, ``mean_edges_n``; Klockiewicz et al. 2019, Figure 18).
 
     Returns
     -------
-    dict of JSON-ready values in SI units (see ``docs/metrics.md``).  Warnings (short
-    record, low sampling rate) are listed under ``"warnings"`` and also issued as
-    :class:`RecordWarning`.
+    dict of JSON-ready values in SI units (see ``docs/metrics.md`` and
+    ``docs/vocabulary.md``).  Warnings (short record, low sampling rate) are listed under
+    ``"warnings"`` and also issued as :class:`RecordWarning`.
     """
     cols = _check_columns(columns)
     body, corners, ignored = split_columns(cols)
-    t = body["t"]
+    t = body[TIME]
     fs = iso2631.sampling_rate(t)
-    n = t.size
-    duration = n / fs
+    notes = _record_notes(t.size / fs, fs)
+    if not (exposure_hours > 0 and math.isfinite(exposure_hours)):
+        raise ValueError(f"exposure_hours: {exposure_hours!r} is not allowed (must be > 0)")
+    res = {"duration_s": t.size / fs, "fs_hz": fs, **_ride_metrics(body, fs, exposure_hours)}
+    masses = dict(masses or {})
+    if "" in corners:
+        res.update(
+            _quarter_car(fs, body, corners[""], masses, weights, travel_limit_m, sn_exponent,
+                         notes, rainflow_bins)
+        )  # fmt: skip
+    elif corners:
+        res["corners"] = {
+            s: _corner_metrics(
+                c, travel_limit_m, sn_exponent=sn_exponent, fs_hz=fs, rainflow_bins=rainflow_bins
+            )
+            for s, c in sorted(corners.items())
+        }
+        for col, key in (("pitch_rad", "pitch_rms_rad"), ("roll_rad", "roll_rms_rad")):
+            if col in body:
+                res[key] = iso2631.rms(body[col])
+    res.update(_event_settling(t, body, corners))
+    if ignored:
+        res["ignored_columns"] = sorted(ignored)
+    res["warnings"] = notes
+    for msg in notes:
+        warnings.warn(msg, RecordWarning, stacklevel=2)
+    return res
+
+
+def _record_notes(duration: float, fs: float) -> list[str]:
+    """What the record lacks against ISO 2631-1's recommendations."""
     notes: list[str] = []
     if duration < iso2631.RECOMMENDED_DURATION_05HZ_S:
         notes.append(
@@ -273,22 +325,22 @@ def score_time_history(
             f"sampling rate {fs:.6g} Hz is below 500 Hz: the weighting is verified to 1 % up "
             "to 80 Hz only from 500 Hz"
         )
-    if not (exposure_hours > 0 and math.isfinite(exposure_hours)):
-        raise ValueError(f"exposure_hours: {exposure_hours!r} is not allowed (must be > 0)")
+    return notes
 
-    az = body["az"]
+
+def _ride_metrics(body: dict, fs: float, exposure_hours: float) -> dict:
+    """ISO 2631-1 ride metrics of the body: a_w, VDV, MTVV, comfort, health, A(8), bands."""
+    az = body[AZ]
     awz_t = iso2631.apply_weighting(az, fs, "k")
     aw = iso2631.rms(awz_t)
     check = iso2631.basic_method_check(awz_t, fs)
     res: dict = {
-        "duration_s": duration,
-        "fs_hz": fs,
-        "body_acc_rms": iso2631.rms(az),
-        "body_acc_peak_to_peak": vehicle_metrics.peak_to_peak(az),
-        "aw": aw,
-        "vdv": iso2631.vibration_dose_value(awz_t, fs),
-        "mtvv": iso2631.mtvv(awz_t, fs, method="linear"),
-        "mtvv_exponential": iso2631.mtvv(awz_t, fs, method="exponential"),
+        "body_acc_rms_mps2": iso2631.rms(az),
+        "body_acc_peak_to_peak_mps2": vehicle_metrics.peak_to_peak(az),
+        "aw_mps2": aw,
+        "vdv_mps175": iso2631.vibration_dose_value(awz_t, fs),
+        "mtvv_mps2": iso2631.mtvv(awz_t, fs, method="linear"),
+        "mtvv_exponential_mps2": iso2631.mtvv(awz_t, fs, method="exponential"),
         "crest_factor": check["crest_factor"],
         "mtvv_ratio": check["mtvv_ratio"],
         "vdv_ratio": check["vdv_ratio"],
@@ -296,112 +348,96 @@ def score_time_history(
     }
     comfort_axes = {"z": aw}
     health_axes = {"z": aw}
-    for col, axis, weighting in (("ax", "x", "d"), ("ay", "y", "d")):
+    for col, axis in (("body_ax_mps2", "x"), ("body_ay_mps2", "y")):
         if col in body:
-            v = iso2631.rms(iso2631.apply_weighting(body[col], fs, weighting))
-            res[f"aw_{axis}"] = v
+            v = iso2631.rms(iso2631.apply_weighting(body[col], fs, "d"))
+            res[f"aw_{axis}_mps2"] = v
             comfort_axes[axis] = v
             health_axes[axis] = v
-    for col, axis in (("roll_acc", "rx"), ("pitch_acc", "ry")):
+    for col, axis, key in (("roll_acc_radps2", "rx", "aw_roll_radps2"),
+                           ("pitch_acc_radps2", "ry", "aw_pitch_radps2")):  # fmt: skip
         if col in body:
             v = iso2631.rms(iso2631.apply_weighting(body[col], fs, "e"))
-            res[f"aw_{col.removesuffix('_acc')}"] = v
+            res[key] = v
             comfort_axes[axis] = v
     a_v = iso2631.vibration_total_value(comfort_axes, "comfort")
-    res["vibration_total_value"] = a_v
+    res["vibration_total_value_mps2"] = a_v
     res["comfort"] = exposure.comfort_reactions(a_v)
-    # health: the highest of 1.4 a_wx, 1.4 a_wy, a_wz (ISO 2631-1 7.2.3; 2002/44/EC Annex B)
+    res.update(_health_metrics(health_axes, exposure_hours))
+    res.update(_third_octave(az, fs, exposure_hours))
+    return res
+
+
+def _health_metrics(health_axes: dict, exposure_hours: float) -> dict:
+    """The highest of 1.4 a_wx, 1.4 a_wy, a_wz (ISO 2631-1 7.2.3; 2002/44/EC Annex B)."""
     k = iso2631.AXIS_FACTORS["health"]
     a_health = max(k[ax] * v for ax, v in health_axes.items())
-    res["aw_health"] = a_health
-    res["health_guidance"] = exposure.health_guidance_zone(a_health, exposure_hours)
     eu = exposure.eu_directive_assessment(a_health, exposure_hours)
-    res["a8"] = eu["a8_mps2"]
-    res["a8_exceeds_action_value"] = eu["exceeds_action_value"]
-    res["a8_exceeds_limit_value"] = eu["exceeds_limit_value"]
-    res["a8_hours_to_action"] = eu["hours_to_action"]
-    res["a8_hours_to_limit"] = eu["hours_to_limit"]
+    return {
+        "aw_health_mps2": a_health,
+        "health_guidance": exposure.health_guidance_zone(a_health, exposure_hours),
+        "a8_mps2": eu["a8_mps2"],
+        "a8_exceeds_action_value": eu["exceeds_action_value"],
+        "a8_exceeds_limit_value": eu["exceeds_limit_value"],
+        "a8_time_to_action_h": eu["hours_to_action"],
+        "a8_time_to_limit_h": eu["hours_to_limit"],
+    }
+
+
+def _third_octave(az, fs: float, exposure_hours: float) -> dict:
+    """Third-octave band r.m.s. of ``az`` and the ISO 2631-1:1985 boundaries per band."""
     bands = exposure.third_octave_rms(az, fs)
     h_b = min(max(exposure_hours, exposure.FDP_EXPOSURE_HOURS[0]), exposure.FDP_EXPOSURE_HOURS[-1])
     bounds = exposure.iso2631_1985_boundaries([b["fc"] for b in bands], h_b, "z")
     third = []
     for i, b in enumerate(bands):
-        entry = {"fc": b["fc"], "rms": b["rms"]}
+        entry = {"fc_hz": b["fc"], "rms_mps2": b["rms"]}
         for key, arr in bounds.items():
             val = float(arr[i])
-            entry[key] = None if math.isnan(val) else val
+            entry[f"{key}_mps2"] = None if math.isnan(val) else val
         third.append(entry)
-    res["third_octave"] = third
-    res["third_octave_boundaries_exposure_hours"] = h_b
+    return {"third_octave": third, "third_octave_exposure_h": h_b}
 
-    # vehicle metrics
-    masses = dict(masses or {})
-    if "" in corners:
-        res.update(
-            _quarter_car(
-                t,
-                fs,
-                body,
-                corners[""],
-                masses,
-                weights,
-                travel_limit_m,
-                sn_exponent,
-                notes,
-                rainflow_bins,
-            )
-        )
-    elif corners:
-        res["corners"] = {
-            s: _corner_metrics(
-                c, travel_limit_m, sn_exponent=sn_exponent, fs_hz=fs, rainflow_bins=rainflow_bins
-            )
-            for s, c in sorted(corners.items())
-        }
-        for col in ("pitch", "roll"):
-            if col in body:
-                res[f"{col}_rms"] = iso2631.rms(body[col])
-    res.update(_event_settling(t, body, corners))
-    if ignored:
-        res["ignored_columns"] = sorted(ignored)
-    res["warnings"] = notes
-    for msg in notes:
-        warnings.warn(msg, RecordWarning, stacklevel=2)
-    return res
+
+def _sprung_mass(fs, body, corner, masses, f_stat, fd, g, notes):
+    """``(m2, source)``: given, or derived from the tyre-force balance of the record."""
+    m2 = masses.get("m2_kg")
+    if m2 is not None:
+        return m2, "given"
+    if fd is None or "wheel_z_m" not in corner or ZS not in body or not f_stat:
+        return None, None
+    est, r2 = vehicle_metrics.sprung_mass_from_record(
+        body[ZS], corner["wheel_z_m"], fs, fd, f_stat, g_mps2=g
+    )
+    if r2 > 0.999 and est > 0:
+        return est, f"derived from the tyre-force balance (r2 = {r2:.6f})"
+    notes.append(
+        f"sprung mass could not be derived from the record (fit r2 = {r2:.4f}); "
+        "J needs m2: give it with --vehicle or --m2-kg"
+    )
+    return None, None
 
 
 def _quarter_car(
-    t, fs, body, corner, masses, weights, travel_limit_m, sn_exponent, notes, rainflow_bins=None
+    fs, body, corner, masses, weights, travel_limit_m, sn_exponent, notes, rainflow_bins=None
 ):
-    az = body["az"]
+    az = body[AZ]
     out: dict = {}
-    m2 = masses.get("m2_kg")
     k2 = masses.get("k2_npm")
     g = float(masses.get("g_mps2", vehicle_metrics.G_MPS2))
-    m2_source = "given" if m2 is not None else None
     f_stat = _static_force(corner)
     fd = None
-    if "tyre_force" in corner:
-        fd = vehicle_metrics.dynamic_tyre_force(corner["tyre_force"], f_stat)
-    if m2 is None and fd is not None and "zu" in corner and "zs" in body and f_stat:
-        est, r2 = vehicle_metrics.sprung_mass_from_record(
-            body["zs"], corner["zu"], fs, fd, f_stat, g_mps2=g
-        )
-        if r2 > 0.999 and est > 0:
-            m2, m2_source = est, f"derived from the tyre-force balance (r2 = {r2:.6f})"
-        else:
-            notes.append(
-                f"sprung mass could not be derived from the record (fit r2 = {r2:.4f}); "
-                "J needs m2: give it with --vehicle or --m2-kg"
-            )
+    if "tyre_force_n" in corner:
+        fd = vehicle_metrics.dynamic_tyre_force(corner["tyre_force_n"], f_stat)
+    m2, m2_source = _sprung_mass(fs, body, corner, masses, f_stat, fd, g, notes)
     spring_force = None
-    if m2 is not None and k2 is None and "damper_force" in corner:
-        spring_force = m2 * az - corner["damper_force"]
+    if m2 is not None and k2 is None and "damper_force_n" in corner:
+        spring_force = m2 * az - corner["damper_force_n"]
     susp = None
     if m2 is not None:
         susp = (m2 * (az + g), "suspension force m2 (az + g) (spring + damper on the body)")
-    elif k2 is not None and "damper_force" in corner and "travel" in corner:
-        susp = (corner["damper_force"] - k2 * corner["travel"], "spring + damper force")
+    elif k2 is not None and "damper_force_n" in corner and "travel_m" in corner:
+        susp = (corner["damper_force_n"] - k2 * corner["travel_m"], "spring + damper force")
     out.update(
         _corner_metrics(corner, travel_limit_m, susp, sn_exponent, rainflow_bins=rainflow_bins)
     )
@@ -414,7 +450,7 @@ def _quarter_car(
             az,
             fd,
             m2,
-            travel_m=corner.get("travel"),
+            travel_m=corner.get("travel_m"),
             k2_npm=k2,
             spring_force_n=spring_force,
             g_mps2=g,
@@ -426,18 +462,24 @@ def _quarter_car(
             )
             out["J_weights"] = [float(w) for w in weights]
         else:
-            notes.append("J2 needs k2 (--k2-npm / --vehicle) or a damper_force column")
-    if "tyre_force" in corner and "travel" in corner:
-        out.update(vehicle_metrics.objectives_f1_f3(az, corner["tyre_force"], corner["travel"]))
+            notes.append("J2 needs k2 (--k2-npm / --vehicle) or a damper_force_n column")
+    if "tyre_force_n" in corner and "travel_m" in corner:
+        out.update(vehicle_metrics.objectives_f1_f3(az, corner["tyre_force_n"], corner["travel_m"]))
     return out
 
 
 def read_csv_columns(path) -> dict[str, np.ndarray]:
     """Read a CSV time history (header row of column names, numeric rows) into columns.
 
-    Lines starting with ``#`` are comments.  Fast path ``numpy.loadtxt``; on a parse error the
-    file is read again cell by cell to name the row and column at fault.
+    Lines starting with ``#`` are comments.  Columns in the names before channels carried
+    units (``t, az, travel_fl``, ...) are renamed
+    (:func:`~suspension_sim.model.channels.canonical_columns`).  Fast path ``numpy.loadtxt``;
+    on a parse error the file is read again cell by cell to name the row and column at fault.
     """
+    return canonical_columns(_read_csv(path))
+
+
+def _read_csv(path) -> dict[str, np.ndarray]:
     with open(path, newline="") as fh:
         lines = [ln for ln in fh if ln.strip() and not ln.lstrip().startswith("#")]
     if len(lines) >= 2:
@@ -458,7 +500,7 @@ def _read_csv_columns_checked(path) -> dict[str, np.ndarray]:
     with open(path, newline="") as fh:
         rows = [r for r in csv.reader(fh) if r and not r[0].lstrip().startswith("#")]
     if not rows:
-        raise ValueError(f"{path}: is empty (needs a header row with at least 't' and 'az')")
+        raise ValueError(f"{path}: is empty (needs a header row with at least {TIME!r} and {AZ!r})")
     header = [h.strip() for h in rows[0]]
     if len(set(header)) != len(header):
         raise ValueError(f"{path}: header has duplicate column names: {header}")

@@ -254,15 +254,15 @@ def performance_index(j1: float, j2: float, j3: float, weights=DEFAULT_J_WEIGHTS
 def objectives_f1_f3(body_acc_mps2, tyre_force_n, travel_m) -> dict:
     """Eltaeb and Esmaio's objectives, eqs. 3 to 5.
 
-    ``f1 = rms(x_s'')`` (m/s^2, minimise), ``f2 = mean(k_t (x_u - x_r))`` (N, the mean tyre
-    force, "maximise"), ``f3 = rms(x_s - x_u)`` (m, minimise).  Note that for any record
+    ``f1_mps2 = rms(x_s'')`` (minimise), ``f2_n = mean(k_t (x_u - x_r))`` (the mean tyre
+    force, "maximise"), ``f3_m = rms(x_s - x_u)`` (minimise).  Note that for any record
     that starts and ends at rest, or is stationary, ``f2`` equals the static wheel load
     whatever the suspension: it cannot rank designs; DLC or J3 measure road holding.
     """
     return {
-        "f1": _rms(_arr(body_acc_mps2, "body_acc")),
-        "f2": float(np.mean(_arr(tyre_force_n, "tyre_force"))),
-        "f3": _rms(_arr(travel_m, "travel")),
+        "f1_mps2": _rms(_arr(body_acc_mps2, "body_acc")),
+        "f2_n": float(np.mean(_arr(tyre_force_n, "tyre_force"))),
+        "f3_m": _rms(_arr(travel_m, "travel")),
     }
 
 

@@ -435,6 +435,7 @@ def stats_from_columns(columns, vehicle, k0: int, n: int) -> np.ndarray:
     :attr:`Bag.columns` of a rig bag: the same names); rows ``k0 .. n - 1`` count, as the
     batch kernel's steps ``k_start .. n_steps - 1``. Returns shape (N_STATS,).
     """
+    from suspension_sim.model.channels import body_acc_channel
     from suspension_sim.model.kernel_batch import (
         N_CORNER_STATS,
         N_STATS,
@@ -451,22 +452,22 @@ def stats_from_columns(columns, vehicle, k0: int, n: int) -> np.ndarray:
 
     c = columns
     st = np.zeros(N_STATS)
-    acc = (c["az"] if vehicle.model == "quarter" else c["heave_acc"])[k0:n]
+    acc = c[body_acc_channel(c)][k0:n]
     st[S_HEAVE_ACC2] = np.sum(acc * acc)
-    if "pitch_acc" in c:
-        st[S_PITCH_ACC2] = np.sum(c["pitch_acc"][k0:n] ** 2)
-    if "roll_acc" in c:
-        st[S_ROLL_ACC2] = np.sum(c["roll_acc"][k0:n] ** 2)
+    if "pitch_acc_radps2" in c:
+        st[S_PITCH_ACC2] = np.sum(c["pitch_acc_radps2"][k0:n] ** 2)
+    if "roll_acc_radps2" in c:
+        st[S_ROLL_ACC2] = np.sum(c["roll_acc_radps2"][k0:n] ** 2)
     ft = vehicle.static.tyre_force_n
     for i, s in enumerate(vehicle.corner_suffixes):
         b = S_CORNER + N_CORNER_STATS * i
-        tr = c["travel" + s][k0:n]
-        fdyn = c["tyre_force" + s][k0:n] - ft[i]
+        tr = c["travel_m" + s][k0:n]
+        fdyn = c["tyre_force_n" + s][k0:n] - ft[i]
         st[b + SC_TRAVEL2] = np.sum(tr * tr)
         st[b + SC_MAX_TRAVEL] = np.max(np.abs(tr))
         st[b + SC_DYN_TYRE2] = np.sum(fdyn * fdyn)
         st[b + SC_AIR_STEPS] = np.sum(c["contact" + s][k0:n] < 0.5)
-        st[b + SC_MAX_DAMPER] = np.max(np.abs(c["damper_force" + s][k0:n]))
+        st[b + SC_MAX_DAMPER] = np.max(np.abs(c["damper_force_n" + s][k0:n]))
     return st
 
 
@@ -479,6 +480,7 @@ def closed_loop_batch(problem, X, vehicles, rz, rv, dt, k0, speeds, record_az):
     (:func:`stats_from_columns`).
     """
     from suspension_sim.control.defaults import resolve_controller
+    from suspension_sim.model.channels import body_acc_channel
     from suspension_sim.model.kernel_batch import N_STATS, BatchResult
     from suspension_sim.model.simulate import simulate
     from suspension_sim.model.stepper import SimulationDiverged
@@ -514,8 +516,7 @@ def closed_loop_batch(problem, X, vehicles, rz, rv, dt, k0, speeds, record_az):
             c = res.columns()
             stats[d, r] = stats_from_columns(c, v, k0, n)
             if record_az:
-                acc = c["az"] if v.model == "quarter" else c["heave_acc"]
-                az[d, r] = acc[k0:n]
+                az[d, r] = c[body_acc_channel(c)][k0:n]
     return BatchResult(stats, status, n - k0, ft, az)
 
 

@@ -51,6 +51,7 @@ from pathlib import Path
 
 import numpy as np
 
+from suspension_sim.model.channels import body_acc_channel
 from suspension_sim.optimize.problem import (
     OptimizationProblem,
     controller_spec,
@@ -430,7 +431,7 @@ def verify_design(
         )
         off_stats[0, i] = stats_from_columns(c, vehicle, k0, n)
         if need_aw:
-            off_az[0, i] = (c["az"] if vehicle.model == "quarter" else c["heave_acc"])[k0:n]
+            off_az[0, i] = c[body_acc_channel(c)][k0:n]
     ft = np.array([vehicle.static.tyre_force_n])
     offline = BatchResult(off_stats, np.full((1, len(cases)), -1), n - k0, ft, off_az)
     if p2.controller is not None:  # the prediction's own runs (commands of step k)
@@ -475,9 +476,10 @@ def verify_design(
             )
         rec = read_bag(bag)
         cols = rec.columns
-        if cols["t"].size < n or not np.allclose(cols["t"][:n], np.arange(n) * dt, atol=1e-9):
+        t = cols["sim_time_s"]
+        if t.size < n or not np.allclose(t[:n], np.arange(n) * dt, atol=1e-9):
             raise RuntimeError(
-                f"verify: bag {bag} holds {cols['t'].size} states (needs steps 0 .. {n - 1} "
+                f"verify: bag {bag} holds {t.size} states (needs steps 0 .. {n - 1} "
                 f"at dt = {dt:g} s)"
             )
         road = rec.road
@@ -490,8 +492,7 @@ def verify_design(
         identical &= bool(same)
         stats[0, i] = stats_from_columns(cols, vehicle, k0, n)
         if need_aw:
-            a = cols["az"] if vehicle.model == "quarter" else cols["heave_acc"]
-            az[0, i] = a[k0:n]
+            az[0, i] = cols[body_acc_channel(cols)][k0:n]
         runs.append(
             {"road": case["label"], "bag": str(bag), "wall_s": wall, "road_identical": same}
         )

@@ -19,12 +19,12 @@ from typing import Any
 import numpy as np
 
 from suspension_sim.report.plots import (
-    _run_title,
     plot_acceleration_psd,
     plot_rainflow,
     plot_road_psd,
     plot_third_octave,
     plot_time_histories,
+    run_title,
 )
 from suspension_sim.report.run import (
     CORNER_LABELS,
@@ -72,33 +72,38 @@ def headline_rows(res: Mapping[str, Any]) -> list[MetricRow]:
     """The headline ride metrics (ISO 2631-1:1997) of a score dict."""
     hg = res.get("health_guidance", {})
     rows = [
-        MetricRow("aw", "a_w (W_k weighted r.m.s.)", res["aw"], "m/s²", "ISO 2631-1 6.4.2"),
-        MetricRow("vdv", "VDV", res["vdv"], "m/s^1.75", "ISO 2631-1 6.3.2"),
-        MetricRow("mtvv", "MTVV (1 s running r.m.s.)", res["mtvv"], "m/s²", "ISO 2631-1 6.3.1"),
+        MetricRow("aw_mps2", "a_w (W_k weighted r.m.s.)", res["aw_mps2"], "m/s²",
+                  "ISO 2631-1 6.4.2"),
+        MetricRow("vdv_mps175", "VDV", res["vdv_mps175"], "m/s^1.75", "ISO 2631-1 6.3.2"),
+        MetricRow("mtvv_mps2", "MTVV (1 s running r.m.s.)", res["mtvv_mps2"], "m/s²",
+                  "ISO 2631-1 6.3.1"),
         MetricRow("crest_factor", "crest factor", res["crest_factor"], "",
                   "basic method normally enough up to 9"),
         MetricRow("mtvv_ratio", "MTVV / a_w", res["mtvv_ratio"], "",
                   "additional methods above 1.5"),
         MetricRow("vdv_ratio", "VDV / (a_w T^¼)", res["vdv_ratio"], "",
                   "additional methods above 1.75"),
-        MetricRow("body_acc_rms", "unweighted r.m.s.", res["body_acc_rms"], "m/s²"),
-        MetricRow("vibration_total_value", "vibration total value a_v",
-                  res["vibration_total_value"], "m/s²", "comfort axes"),
+        MetricRow("body_acc_rms_mps2", "unweighted r.m.s.", res["body_acc_rms_mps2"], "m/s²"),
+        MetricRow("vibration_total_value_mps2", "vibration total value a_v",
+                  res["vibration_total_value_mps2"], "m/s²", "comfort axes"),
         MetricRow("comfort", "comfort (Annex C)", ", ".join(res.get("comfort") or []) or "–"),
         MetricRow("health_guidance", "health guidance zone (Annex B)",
                   f"{hg.get('zone', '?')} the caution zone "
                   f"({_num(hg.get('lower_mps2'), 3)} to {_num(hg.get('upper_mps2'), 3)} m/s²)"),
-        MetricRow("a8", "A(8) for the exposure time", res["a8"], "m/s²",
+        MetricRow("a8_mps2", "A(8) for the exposure time", res["a8_mps2"], "m/s²",
                   "2002/44/EC: action 0.5, limit 1.15"),
-        MetricRow("a8_hours_to_action", "hours to the action value", res["a8_hours_to_action"],
+        MetricRow("a8_time_to_action_h", "hours to the action value",
+                  res["a8_time_to_action_h"], "h", "at this a_w"),
+        MetricRow("a8_time_to_limit_h", "hours to the limit value", res["a8_time_to_limit_h"],
                   "h", "at this a_w"),
-        MetricRow("a8_hours_to_limit", "hours to the limit value", res["a8_hours_to_limit"], "h",
-                  "at this a_w"),
     ]  # fmt: skip
-    for key, label in (("aw_pitch", "a_w pitch (W_e)"), ("aw_roll", "a_w roll (W_e)")):
+    for key, label in (
+        ("aw_pitch_radps2", "a_w pitch (W_e)"),
+        ("aw_roll_radps2", "a_w roll (W_e)"),
+    ):
         if key in res:
             rows.append(MetricRow(key, label, res[key], "rad/s²"))
-    for key, label in (("pitch_rms", "pitch r.m.s."), ("roll_rms", "roll r.m.s.")):
+    for key, label in (("pitch_rms_rad", "pitch r.m.s."), ("roll_rms_rad", "roll r.m.s.")):
         if key in res:
             rows.append(MetricRow(key, label, res[key], "rad"))
     weights = res.get("J_weights")
@@ -108,7 +113,7 @@ def headline_rows(res: Mapping[str, Any]) -> list[MetricRow]:
         ("J1", "J1 ride comfort", "", "mean((m2 az)²) / (m2 g)²"),
         ("J2", "J2 working space", "", "mean((k2 travel)²) / (m2 g)²"),
         ("J3", "J3 road holding", "", "mean(F_dyn²) / (m2 g)²"),
-        ("settling_time", "settling time", "s", "event input"),
+        ("settling_time_s", "settling time", "s", "event input"),
     ):
         if res.get(key) is not None:
             rows.append(MetricRow(key, label, res[key], unit, note))
@@ -129,12 +134,12 @@ def corner_table(res: Mapping[str, Any]) -> list[tuple[str, dict[str, str]]]:
                 {
                     "DLC": _num(dlc, 3) + mark,
                     "DLC rating": str(c.get("dlc_rating", "–")),
-                    "static load, N": _num(c.get("static_tyre_force"), 5),
-                    "dyn. tyre force r.m.s., N": _num(c.get("dynamic_tyre_force_rms")),
-                    "travel r.m.s., mm": _num(_mm(c.get("suspension_travel_rms"))),
-                    "travel max, mm": _num(_mm(c.get("suspension_travel_max"))),
-                    "beyond limit": _pct(c.get("suspension_travel_fraction_beyond_limit")),
-                    "wheel hop": _pct(c.get("wheel_hop_fraction")),
+                    "static load, N": _num(c.get("static_tyre_force_n"), 5),
+                    "dyn. tyre force r.m.s., N": _num(c.get("dyn_tyre_force_rms_n")),
+                    "travel r.m.s., mm": _num(_mm(c.get("travel_rms_m"))),
+                    "travel max, mm": _num(_mm(c.get("travel_max_m"))),
+                    "beyond limit": _pct(c.get("travel_beyond_limit_share")),
+                    "wheel hop": _pct(c.get("wheel_hop_share")),
                     "rainflow cycles": _num(c.get("rainflow_cycles"), 5),
                 },
             )
@@ -186,7 +191,7 @@ _CAPTIONS = {
 
 def _captions(res: Mapping[str, Any]) -> dict[str, str]:
     loads = sorted({str(c.get("rainflow_load", "")) for c in corner_results(res).values()} - {""})
-    load = " / ".join(x.replace("_", " ") for x in loads) or "no load"
+    load = " / ".join(x.removesuffix("_n").replace("_", " ") for x in loads) or "no load"
     return {k: v.format(load=f"the {load}") for k, v in _CAPTIONS.items()}
 
 
@@ -201,7 +206,7 @@ def render_summary(
     """The one-page summary (``fmt`` ``"html"`` or ``"md"``) with figures linked by file name."""
     if fmt not in FORMATS:
         raise ValueError(f"format: {fmt!r} is not allowed (one of {', '.join(FORMATS)})")
-    title = f"ridelab report: {_run_title(rec)}"
+    title = f"ridelab report: {run_title(rec)}"
     head = headline_rows(res)
     corners = corner_table(res)
     config = run_configuration(rec) + _road_rows(estimates)

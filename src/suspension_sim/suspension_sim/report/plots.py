@@ -28,18 +28,19 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Mapping
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from suspension_sim.model.channels import TIME, corner_suffix
 from suspension_sim.report.run import (
-    _DPI,
     CORNER_LABELS,
+    DPI,
     RAINFLOW_BINS,
     RoadTrack,
     RunRecord,
-    _col,
     body_acceleration,
     corner_results,
     damper_ranges_nspm,
@@ -74,7 +75,7 @@ def _style(ax, title: str | None = None, xlabel: str | None = None, ylabel: str 
     ax.grid(True, which="minor", alpha=0.15)
 
 
-def _run_title(rec: RunRecord) -> str:
+def run_title(rec: RunRecord) -> str:
     v = vehicle_of(rec.config)
     parts = [v.get("name") or rec.source.name]
     road = rec.config.get("road")
@@ -108,6 +109,19 @@ def envelope(t: np.ndarray, y: np.ndarray, bins: int = 1500) -> tuple[np.ndarray
     return np.append(tt, t[m:]), np.append(yy, y[m:])
 
 
+@dataclass
+class _Panels:
+    """What the panels of :func:`plot_time_histories` share."""
+
+    rec: RunRecord
+    t: np.ndarray
+    az_body: np.ndarray
+    zoom: slice
+    limits: dict
+    c_range: dict
+    show_coef: bool
+
+
 def plot_time_histories(rec: RunRecord, path: str | os.PathLike[str]) -> Path:
     """Time histories, one column per corner (quarter car: one column).
 
@@ -118,11 +132,8 @@ def plot_time_histories(rec: RunRecord, path: str | os.PathLike[str]) -> Path:
     acceleration (a semi-active law switches too often to read over the whole record).
     """
     plt = _plt()
-    cols = rec.columns
-    t = cols["t"]
+    t = rec.columns[TIME]
     corners = rec.corners or [""]
-    limits = travel_limits_m(rec.config, corners)
-    c_range = damper_ranges_nspm(rec.config, corners)
     show_coef = rec.coef_commanded_nspm is not None or (
         rec.coef_applied_nspm is not None and np.ptp(rec.coef_applied_nspm) > 0
     )
@@ -137,101 +148,116 @@ def plot_time_histories(rec: RunRecord, path: str | os.PathLike[str]) -> Path:
     )
     az_body, _ = body_acceleration(rec)
     k_peak = int(np.argmax(np.abs(az_body)))
-    dt = float(t[1] - t[0])
-    half = max(1, int(round(0.2 / dt)))
+    half = max(1, int(round(0.2 / float(t[1] - t[0]))))
     lo = max(0, min(k_peak - half, t.size - 2 * half))
-    zoom = slice(lo, min(t.size, lo + 2 * half))
+    ctx = _Panels(rec, t, az_body, slice(lo, min(t.size, lo + 2 * half)),
+                  travel_limits_m(rec.config, corners), damper_ranges_nspm(rec.config, corners),
+                  show_coef)  # fmt: skip
     for j, s in enumerate(corners):
-        c = _col(s)
-        color = _COLORS.get(s, "C0")
-        name = CORNER_LABELS[s]
         for i, row in enumerate(rows):
             ax = axes[i, j]
             if row != "coef" and i > 0:
                 ax.sharex(axes[0, j])
             if j > 0:
                 ax.sharey(axes[i, 0])
-            if row == "acc":
-                if s and "az" + c in cols:
-                    ax.plot(
-                        *envelope(t, az_body),
-                        color="0.3",
-                        lw=0.5,
-                        alpha=0.7,
-                        label="centre of mass",
-                    )
-                    ax.plot(*envelope(t, cols["az" + c]), color=color, lw=0.5, alpha=0.8,
-                            label=f"above the {name} wheel")  # fmt: skip
-                else:
-                    ax.plot(*envelope(t, az_body), color=color, lw=0.6, label="body")
-                if show_coef:
-                    ax.axvspan(t[zoom][0], t[zoom][-1], color="C1", alpha=0.2, lw=0,
-                               label="window of the coefficient plot")  # fmt: skip
-                _style(ax, f"Body acceleration ({name})", ylabel="acceleration, m/s²")
-            elif row == "travel" and "travel" + c in cols:
-                tr = cols["travel" + c] * 1e3
-                ax.plot(*envelope(t, tr), color=color, lw=0.6, label="travel (body - wheel)")
-                if s in limits:
-                    lim = limits[s] * 1e3
-                    ax.axhline(lim, color="k", ls="--", lw=0.9, label=f"travel limit ±{lim:g} mm")
-                    ax.axhline(-lim, color="k", ls="--", lw=0.9)
-                _style(ax, f"Suspension travel ({name}), + extension", ylabel="travel, mm")
-            elif row == "tyre" and "tyre_force" + c in cols:
-                ax.plot(
-                    *envelope(t, cols["tyre_force" + c] / 1e3),
-                    color=color,
-                    lw=0.6,
-                    label="tyre force",
-                )
-                if "static_tyre_force" + c in cols:
-                    static = float(np.mean(cols["static_tyre_force" + c])) / 1e3
-                    ax.axhline(static, color="k", ls="--", lw=0.9,
-                               label=f"static load {static:.3g} kN")  # fmt: skip
-                ax.axhline(0.0, color="C3", ls=":", lw=1.2, label="zero (lift-off)")
-                _style(ax, f"Tyre force ({name})", ylabel="force, kN")
-            elif row == "damper" and "damper_force" + c in cols:
-                ax.plot(*envelope(t, cols["damper_force" + c] / 1e3), color=color, lw=0.6,
-                        label="damper force, + pushes body up")  # fmt: skip
-                _style(ax, f"Damper force on the body ({name})", ylabel="force, kN")
-            elif row == "coef":
-                tz = t[zoom]
-                if rec.coef_commanded_nspm is not None:
-                    ax.step(tz, rec.coef_commanded_nspm[zoom, j] / 1e3, where="post",
-                            color="0.25", lw=2.2, alpha=0.45, label="commanded")  # fmt: skip
-                if rec.coef_applied_nspm is not None:
-                    ax.step(tz, rec.coef_applied_nspm[zoom, j] / 1e3, where="post",
-                            color=color, lw=0.9, label="applied")  # fmt: skip
-                if s in c_range:
-                    lo_c, hi_c = c_range[s]
-                    ax.axhline(hi_c / 1e3, color="k", ls="--", lw=0.9,
-                               label="vehicle c_min, c_max")  # fmt: skip
-                    ax.axhline(lo_c / 1e3, color="k", ls="--", lw=0.9)
-                ax.set_xlim(tz[0], tz[-1])
-                shown = [c_range[s][1] / 1e3] if s in c_range else []
-                for arr in (rec.coef_commanded_nspm, rec.coef_applied_nspm):
-                    if arr is not None and np.isfinite(arr[zoom, j]).any():
-                        shown.append(float(np.nanmax(arr[zoom, j])) / 1e3)
-                if shown:
-                    ax.set_ylim(0.0, 1.15 * max(shown))
-                rng = (
-                    f"; range {c_range[s][0]:.4g} to {c_range[s][1]:.4g} N·s/m"
-                    if s in c_range
-                    else ""
-                )
-                _style(ax, f"Damper coefficient ({name}), {tz[0]:.3g} to {tz[-1]:.3g} s{rng}",
-                       ylabel="coefficient, kN·s/m")  # fmt: skip
-            if row in ("damper", "coef"):
-                ax.set_xlabel("time, s")
-            if j > 0:
-                ax.tick_params(labelleft=False)
-                ax.set_ylabel("")
-            if j == 0:
-                ax.legend(loc="center right" if row == "coef" else "upper right", fontsize=7,
-                          framealpha=0.85)  # fmt: skip
-            if row in ("acc", "travel", "tyre"):
-                ax.tick_params(labelbottom=False)
-    fig.suptitle(f"Time histories: {_run_title(rec)}", fontsize=12)
+            _PANELS[row](ax, ctx, s, j)
+            _finish_panel(ax, row, j)
+    fig.suptitle(f"Time histories: {run_title(rec)}", fontsize=12)
     return _save(fig, path)
+
+
+def _finish_panel(ax, row: str, j: int) -> None:
+    if row in ("damper", "coef"):
+        ax.set_xlabel("time, s")
+    if j > 0:
+        ax.tick_params(labelleft=False)
+        ax.set_ylabel("")
+    if j == 0:
+        ax.legend(loc="center right" if row == "coef" else "upper right", fontsize=7,
+                  framealpha=0.85)  # fmt: skip
+    if row in ("acc", "travel", "tyre"):
+        ax.tick_params(labelbottom=False)
+
+
+def _acc_panel(ax, ctx: _Panels, s: str, j: int) -> None:
+    cols, t, color, name = ctx.rec.columns, ctx.t, _COLORS.get(s, "C0"), CORNER_LABELS[s]
+    az = "body_az_mps2" + corner_suffix(s)
+    if s and az in cols:
+        ax.plot(*envelope(t, ctx.az_body), color="0.3", lw=0.5, alpha=0.7,
+                label="centre of mass")  # fmt: skip
+        ax.plot(*envelope(t, cols[az]), color=color, lw=0.5, alpha=0.8,
+                label=f"above the {name} wheel")  # fmt: skip
+    else:
+        ax.plot(*envelope(t, ctx.az_body), color=color, lw=0.6, label="body")
+    if ctx.show_coef:
+        ax.axvspan(t[ctx.zoom][0], t[ctx.zoom][-1], color="C1", alpha=0.2, lw=0,
+                   label="window of the coefficient plot")  # fmt: skip
+    _style(ax, f"Body acceleration ({name})", ylabel="acceleration, m/s²")
+
+
+def _travel_panel(ax, ctx: _Panels, s: str, j: int) -> None:
+    col = "travel_m" + corner_suffix(s)
+    if col not in ctx.rec.columns:
+        return
+    tr = ctx.rec.columns[col] * 1e3
+    ax.plot(*envelope(ctx.t, tr), color=_COLORS.get(s, "C0"), lw=0.6,
+            label="travel (body - wheel)")  # fmt: skip
+    if s in ctx.limits:
+        lim = ctx.limits[s] * 1e3
+        ax.axhline(lim, color="k", ls="--", lw=0.9, label=f"travel limit ±{lim:g} mm")
+        ax.axhline(-lim, color="k", ls="--", lw=0.9)
+    _style(ax, f"Suspension travel ({CORNER_LABELS[s]}), + extension", ylabel="travel, mm")
+
+
+def _tyre_panel(ax, ctx: _Panels, s: str, j: int) -> None:
+    cols, c = ctx.rec.columns, corner_suffix(s)
+    if "tyre_force_n" + c not in cols:
+        return
+    ax.plot(*envelope(ctx.t, cols["tyre_force_n" + c] / 1e3), color=_COLORS.get(s, "C0"),
+            lw=0.6, label="tyre force")  # fmt: skip
+    if "static_tyre_force_n" + c in cols:
+        static = float(np.mean(cols["static_tyre_force_n" + c])) / 1e3
+        ax.axhline(static, color="k", ls="--", lw=0.9, label=f"static load {static:.3g} kN")
+    ax.axhline(0.0, color="C3", ls=":", lw=1.2, label="zero (lift-off)")
+    _style(ax, f"Tyre force ({CORNER_LABELS[s]})", ylabel="force, kN")
+
+
+def _damper_panel(ax, ctx: _Panels, s: str, j: int) -> None:
+    col = "damper_force_n" + corner_suffix(s)
+    if col not in ctx.rec.columns:
+        return
+    ax.plot(*envelope(ctx.t, ctx.rec.columns[col] / 1e3), color=_COLORS.get(s, "C0"), lw=0.6,
+            label="damper force, + pushes body up")  # fmt: skip
+    _style(ax, f"Damper force on the body ({CORNER_LABELS[s]})", ylabel="force, kN")
+
+
+def _coef_panel(ax, ctx: _Panels, s: str, j: int) -> None:
+    rec, zoom, c_range = ctx.rec, ctx.zoom, ctx.c_range
+    tz = ctx.t[zoom]
+    if rec.coef_commanded_nspm is not None:
+        ax.step(tz, rec.coef_commanded_nspm[zoom, j] / 1e3, where="post",
+                color="0.25", lw=2.2, alpha=0.45, label="commanded")  # fmt: skip
+    if rec.coef_applied_nspm is not None:
+        ax.step(tz, rec.coef_applied_nspm[zoom, j] / 1e3, where="post",
+                color=_COLORS.get(s, "C0"), lw=0.9, label="applied")  # fmt: skip
+    if s in c_range:
+        lo_c, hi_c = c_range[s]
+        ax.axhline(hi_c / 1e3, color="k", ls="--", lw=0.9, label="vehicle c_min, c_max")
+        ax.axhline(lo_c / 1e3, color="k", ls="--", lw=0.9)
+    ax.set_xlim(tz[0], tz[-1])
+    shown = [c_range[s][1] / 1e3] if s in c_range else []
+    for arr in (rec.coef_commanded_nspm, rec.coef_applied_nspm):
+        if arr is not None and np.isfinite(arr[zoom, j]).any():
+            shown.append(float(np.nanmax(arr[zoom, j])) / 1e3)
+    if shown:
+        ax.set_ylim(0.0, 1.15 * max(shown))
+    rng = f"; range {c_range[s][0]:.4g} to {c_range[s][1]:.4g} N·s/m" if s in c_range else ""
+    _style(ax, f"Damper coefficient ({CORNER_LABELS[s]}), {tz[0]:.3g} to {tz[-1]:.3g} s{rng}",
+           ylabel="coefficient, kN·s/m")  # fmt: skip
+
+
+_PANELS = {"acc": _acc_panel, "travel": _travel_panel, "tyre": _tyre_panel,
+           "damper": _damper_panel, "coef": _coef_panel}  # fmt: skip
 
 
 def acceleration_psd(a_mps2: np.ndarray, fs_hz: float) -> tuple[np.ndarray, np.ndarray]:
@@ -275,7 +301,8 @@ def plot_acceleration_psd(rec: RunRecord, res: Mapping[str, Any], path) -> Path:
     ax.legend(h1 + h2, l1 + l2, loc="lower left", fontsize=8, framealpha=0.9)
     ax.set_title(
         f"Body-acceleration PSD (Welch, {(f[1] - f[0]):.3g} Hz resolution); "
-        f"a_w = {res['aw']:.3g} m/s², r.m.s. {res['body_acc_rms']:.3g} m/s²\n{_run_title(rec)}",
+        f"a_w = {res['aw_mps2']:.3g} m/s², r.m.s. {res['body_acc_rms_mps2']:.3g} m/s²\n"
+        f"{run_title(rec)}",
         fontsize=10,
     )
     return _save(fig, path)
@@ -285,9 +312,9 @@ def plot_third_octave(rec: RunRecord, res: Mapping[str, Any], path) -> Path:
     """1/3-octave r.m.s. (unweighted) against the ISO 2631-1:1985 boundaries."""
     plt = _plt()
     bands = res["third_octave"]
-    hours = float(res["third_octave_boundaries_exposure_hours"])
-    fc = np.array([b["fc"] for b in bands])
-    rms = np.array([b["rms"] for b in bands])
+    hours = float(res["third_octave_exposure_h"])
+    fc = np.array([b["fc_hz"] for b in bands])
+    rms = np.array([b["rms_mps2"] for b in bands])
     fig, ax = plt.subplots(figsize=(9, 5.2), layout="constrained")
     edges_lo = fc / 2 ** (1 / 6)
     edges_hi = fc * 2 ** (1 / 6)
@@ -302,9 +329,9 @@ def plot_third_octave(rec: RunRecord, res: Mapping[str, Any], path) -> Path:
         label="1/3-octave r.m.s. of body acceleration",
     )
     styles = {
-        "exposure_limit": ("C3", "-", "exposure limit"),
-        "fatigue_decreased_proficiency": ("C1", "-", "fatigue-decreased proficiency"),
-        "reduced_comfort": ("C2", "-", "reduced comfort"),
+        "exposure_limit_mps2": ("C3", "-", "exposure limit"),
+        "fatigue_decreased_proficiency_mps2": ("C1", "-", "fatigue-decreased proficiency"),
+        "reduced_comfort_mps2": ("C2", "-", "reduced comfort"),
     }
     for key, (color, ls, name) in styles.items():
         vals = np.array([np.nan if b.get(key) is None else b[key] for b in bands], dtype=float)
@@ -319,15 +346,17 @@ def plot_third_octave(rec: RunRecord, res: Mapping[str, Any], path) -> Path:
     ax.set_ylim(lo / 2, None)
     _style(ax, xlabel="1/3-octave band centre frequency, Hz", ylabel="r.m.s. acceleration, m/s²")
     above = {
-        key: sum(1 for b in bands if b.get(key) is not None and b["rms"] > b[key]) for key in styles
+        key: sum(1 for b in bands if b.get(key) is not None and b["rms_mps2"] > b[key])
+        for key in styles
     }
     note = (
-        f"bands above: reduced comfort {above['reduced_comfort']}, FDP "
-        f"{above['fatigue_decreased_proficiency']}, exposure limit {above['exposure_limit']}"
+        f"bands above: reduced comfort {above['reduced_comfort_mps2']}, FDP "
+        f"{above['fatigue_decreased_proficiency_mps2']}, exposure limit "
+        f"{above['exposure_limit_mps2']}"
     )
     ax.set_title(
         f"1/3-octave r.m.s. vs ISO 2631-1:1985 boundaries (vertical, {hours:g} h): {note}\n"
-        f"{_run_title(rec)}",
+        f"{run_title(rec)}",
         fontsize=10,
     )
     ax.legend(loc="upper left", fontsize=8, framealpha=0.9)
@@ -519,15 +548,15 @@ def plot_rainflow(rec: RunRecord, res: Mapping[str, Any], path) -> Path:
     per = corner_results(res)
     items = [(s, c) for s, c in per.items() if "rainflow_range_mean" in c]
     panels: list[tuple[str, str, float, np.ndarray]] = []  # (corner, load, cycles, counts)
-    if len(items) > 1 and all(c.get("rainflow_load") == "damper_force" for _, c in items):
-        loads = {s: rec.columns["damper_force" + _col(s)] for s, _ in items}
+    if len(items) > 1 and all(c.get("rainflow_load") == "damper_force_n" for _, c in items):
+        loads = {s: rec.columns["damper_force_n" + corner_suffix(s)] for s, _ in items}
         mats, r_edges, m_edges = common_range_mean_matrices(loads)
         panels = [(s, "damper force", float(c["rainflow_cycles"]), mats[s]) for s, c in items]
     elif items:  # a quarter car: the scorer's matrix
         s, c = items[0]
         m = c["rainflow_range_mean"]
-        r_edges, m_edges = np.asarray(m["range_edges"]), np.asarray(m["mean_edges"])
-        load = str(c.get("rainflow_load", "load")).replace("_", " ")
+        r_edges, m_edges = np.asarray(m["range_edges_n"]), np.asarray(m["mean_edges_n"])
+        load = str(c.get("rainflow_load", "load")).removesuffix("_n").replace("_", " ")
         panels = [(s, load, float(c.get("rainflow_cycles", 0)), np.asarray(m["counts"], float))]
     n = max(1, len(panels))
     ncols = min(n, 2)
@@ -537,7 +566,7 @@ def plot_rainflow(rec: RunRecord, res: Mapping[str, Any], path) -> Path:
     if not panels:
         axes[0, 0].text(0.5, 0.5, "no suspension or damper force in the record", ha="center",
                         va="center", transform=axes[0, 0].transAxes)  # fmt: skip
-        fig.suptitle(f"Rainflow range-mean matrix\n{_run_title(rec)}", fontsize=11)
+        fig.suptitle(f"Rainflow range-mean matrix\n{run_title(rec)}", fontsize=11)
         return _save(fig, path)
     peak = max(float(p[3].max()) for p in panels)
     norm = LogNorm(vmin=0.5, vmax=max(1.0, peak))
@@ -555,7 +584,7 @@ def plot_rainflow(rec: RunRecord, res: Mapping[str, Any], path) -> Path:
     edges = "shared bin edges, " if len(panels) > 1 else ""
     fig.suptitle(
         f"Rainflow range-mean matrix (ASTM E1049-85, {edges}{RAINFLOW_BINS} x {RAINFLOW_BINS})"
-        f"\n{_run_title(rec)}",
+        f"\n{run_title(rec)}",
         fontsize=11,
     )
     return _save(fig, path)
@@ -564,6 +593,6 @@ def plot_rainflow(rec: RunRecord, res: Mapping[str, Any], path) -> Path:
 def _save(fig, path) -> Path:
     plt = _plt()
     p = Path(path)
-    fig.savefig(p, dpi=_DPI)
+    fig.savefig(p, dpi=DPI)
     plt.close(fig)
     return p

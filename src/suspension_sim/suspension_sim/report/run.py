@@ -17,6 +17,8 @@ from typing import Any
 
 import numpy as np
 
+from suspension_sim.model.channels import DISTANCE, TIME, corner_suffix
+
 #: Shortest record a report accepts, s: the MTVV running r.m.s. integrates over 1 s and the
 #: acceleration PSD needs segments of at least 1 s (1 Hz resolution).
 MIN_DURATION_S = 2.0
@@ -43,7 +45,7 @@ CORNER_LABELS = {
     "rr": "rear right",
 }
 _CORNER_ORDER = ("", "f", "r", "fl", "fr", "rl", "rr")
-_DPI = 110
+DPI = 110
 
 
 # ---------------------------------------------------------------------------------------------
@@ -69,14 +71,16 @@ class RunRecord:
         The bag or CSV read.
     kind : {'bag', 'csv'}
     columns : dict of str to ndarray, shape (n,)
-        ``ridelab simulate`` CSV columns (SI units).
+        ``ridelab simulate`` CSV columns (channel names of
+        :mod:`suspension_sim.model.channels`, SI units).
     config : dict
         Run configuration (bag metadata ``ridelab.config``; empty for a CSV unless a vehicle
         was given).
     software : dict of str to str
         Software versions recorded with the run.
     road : RoadTrack or None
-        Road profile (``/road/segments`` of a bag, the ``road`` column against ``x`` of a CSV).
+        Road profile (``/road/segments`` of a bag, the ``road_z_m`` column against
+        ``distance_m`` of a CSV).
     coef_applied_nspm, coef_commanded_nspm : ndarray, shape (n, n_corners), or None
         Damper coefficient applied by the sim (``VehicleState.damper_coef_nspm``) and the one
         commanded on ``/damper/command`` (matched by ``state_step``; NaN where missing).
@@ -104,25 +108,21 @@ class RunRecord:
 
     @property
     def duration_s(self) -> float:
-        t = self.columns["t"]
+        t = self.columns[TIME]
         return float(t[-1] - t[0] + (t[1] - t[0]))
 
 
 def corner_suffixes(columns: Mapping[str, np.ndarray]) -> list[str]:
     """Corner suffixes present in ``columns`` (``["fl", "fr", "rl", "rr"]``, ``["f", "r"]``
-    or ``[""]``), found from the ``travel``/``tyre_force`` columns."""
+    or ``[""]``), found from the ``travel_m``/``tyre_force_n``/``damper_force_n`` columns."""
     found = set()
     for name in columns:
-        for stem in ("travel", "tyre_force", "damper_force"):
+        for stem in ("travel_m", "tyre_force_n", "damper_force_n"):
             if name == stem:
                 found.add("")
             elif name.startswith(stem + "_") and name[len(stem) + 1 :] in CORNER_LABELS:
                 found.add(name[len(stem) + 1 :])
     return [s for s in _CORNER_ORDER if s in found]
-
-
-def _col(suffix: str) -> str:
-    return f"_{suffix}" if suffix else ""
 
 
 def _is_mcap_or_bag(p: Path) -> bool:
@@ -184,33 +184,37 @@ def _load_csv(p: Path) -> RunRecord:
         ) from None
     except ValueError as exc:
         raise ValueError(f"input {str(p)!r} is not a CSV time history: {exc}") from None
-    for required in ("t",):
-        if required not in cols:
-            raise ValueError(
-                f"input {str(p)!r}: column {required!r} is missing (a 'ridelab simulate' CSV "
-                f"has t, x, road, zs, zu, az, ...; found: {', '.join(cols) or 'none'})"
-            )
-    if "az" not in cols and "heave_acc" not in cols:
+    if TIME not in cols:
         raise ValueError(
-            f"input {str(p)!r}: column 'az' (or 'heave_acc' for a half or full car) is missing "
-            f"(found: {', '.join(cols)})"
+            f"input {str(p)!r}: column {TIME!r} is missing (a 'ridelab simulate' CSV has "
+            f"sim_time_s, distance_m, road_z_m, body_z_m, ...; found: {', '.join(cols) or 'none'})"
         )
-    road = None
+    if "body_az_mps2" not in cols and "heave_acc_mps2" not in cols:
+        raise ValueError(
+            f"input {str(p)!r}: column 'body_az_mps2' (or 'heave_acc_mps2' for a half or full "
+            f"car) is missing (found: {', '.join(cols)})"
+        )
+    return RunRecord(source=p, kind="csv", columns=cols, road=_csv_road(cols))
+
+
+def _csv_road(cols: dict) -> RoadTrack | None:
+    """The road under the front wheel(s) of a CSV: ``road_z_m`` against ``distance_m``."""
     corners = corner_suffixes(cols)
-    if "x" in cols and corners:
-        first = corners[0]
-        tracks = {}
-        # left track: first corner; right track: the front right wheel of a full car
-        if "road" + _col(first) in cols:
-            tracks["left" if first in ("fl",) else "road"] = cols["road" + _col(first)]
-        if first == "fl" and "road_fr" in cols:
-            if np.array_equal(cols["road_fr"], cols["road_fl"]):
-                tracks = {"road": cols["road_fl"]}  # one track under both wheels
-            else:
-                tracks["right"] = cols["road_fr"]
-        if tracks:
-            road = RoadTrack(cols["x"], tracks, "road under the front wheel(s), from the CSV")
-    return RunRecord(source=p, kind="csv", columns=cols, road=road)
+    if DISTANCE not in cols or not corners:
+        return None
+    first = corners[0]
+    tracks = {}
+    # left track: first corner; right track: the front right wheel of a full car
+    if "road_z_m" + corner_suffix(first) in cols:
+        tracks["left" if first in ("fl",) else "road"] = cols["road_z_m" + corner_suffix(first)]
+    if first == "fl" and "road_z_m_fr" in cols:
+        if np.array_equal(cols["road_z_m_fr"], cols["road_z_m_fl"]):
+            tracks = {"road": cols["road_z_m_fl"]}  # one track under both wheels
+        else:
+            tracks["right"] = cols["road_z_m_fr"]
+    if not tracks:
+        return None
+    return RoadTrack(cols[DISTANCE], tracks, "road under the front wheel(s), from the CSV")
 
 
 def _load_bag(p: Path) -> RunRecord:
@@ -267,7 +271,7 @@ def _load_bag(p: Path) -> RunRecord:
         tracks = {"left": road.left_m} if road.right_m is not None else {"road": road.left_m}
         if road.right_m is not None:
             tracks["right"] = road.right_m
-        x_run = cols.get("x")
+        x_run = cols.get(DISTANCE)
         if x_run is not None and x_run.size:
             sel = (x >= float(np.min(x_run))) & (x <= float(np.max(x_run)))
             if np.count_nonzero(sel) >= 64:
@@ -292,7 +296,7 @@ def _longest_true_run(mask: np.ndarray) -> slice:
 
 
 def _check_record(rec: RunRecord) -> None:
-    t = np.asarray(rec.columns["t"], dtype=float)
+    t = np.asarray(rec.columns[TIME], dtype=float)
     if t.size < MIN_SAMPLES or not np.all(np.isfinite(t)):
         raise ValueError(
             f"input {str(rec.source)!r}: {t.size} samples is too short for a report "
@@ -394,8 +398,8 @@ def run_configuration(rec: RunRecord) -> list[tuple[str, str]]:
         rows.append(("controller", str(c.get("controller") or "passive")))
     if c.get("controller_command"):
         rows.append(("controller command", str(c["controller_command"])))
-    x = rec.columns.get("x")
-    t = rec.columns["t"]
+    x = rec.columns.get(DISTANCE)
+    t = rec.columns[TIME]
     speed = c.get("speed_mps")
     if speed is None and x is not None and t[-1] > t[0]:
         speed = float((x[-1] - x[0]) / (t[-1] - t[0]))
@@ -476,16 +480,15 @@ def corner_results(res: Mapping[str, Any]) -> dict[str, dict]:
     """Per-corner metrics of a score dict: ``{suffix: dict}`` (``""`` for a quarter car)."""
     if "corners" in res:
         return dict(res["corners"])
-    keys = ("dlc", "dlc_rating", "suspension_travel_rms", "suspension_travel_max",
-            "wheel_hop_fraction", "static_tyre_force", "dynamic_tyre_force_rms",
-            "rainflow_range_mean", "rainflow_load", "rainflow_cycles",
-            "suspension_travel_fraction_beyond_limit")  # fmt: skip
+    keys = ("dlc", "dlc_rating", "travel_rms_m", "travel_max_m", "wheel_hop_share",
+            "static_tyre_force_n", "dyn_tyre_force_rms_n", "rainflow_range_mean",
+            "rainflow_load", "rainflow_cycles", "travel_beyond_limit_share")  # fmt: skip
     return {"": {k: res[k] for k in keys if k in res}}
 
 
 def body_acceleration(rec: RunRecord) -> tuple[np.ndarray, str]:
     """The body acceleration the comfort metrics use (m/s^2) and its description."""
     cols = rec.columns
-    if "az" in cols:
-        return cols["az"], "body acceleration az"
-    return cols["heave_acc"], "body heave acceleration at the centre of mass"
+    if "body_az_mps2" in cols:
+        return cols["body_az_mps2"], "body acceleration body_az_mps2"
+    return cols["heave_acc_mps2"], "body heave acceleration at the centre of mass"

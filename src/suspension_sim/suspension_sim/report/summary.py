@@ -39,8 +39,9 @@ def bag_scores(path: str | Path) -> tuple[dict, dict]:
             "latency_p50_s": float(last.latency_p50_s),
             "latency_p99_s": float(last.latency_p99_s),
         }
-    status["states"] = int(cols["t"].size)
-    status["duration_s"] = float(cols["t"][-1] - cols["t"][0]) if cols["t"].size else 0.0
+    t = cols["sim_time_s"]
+    status["states"] = int(t.size)
+    status["duration_s"] = float(t[-1] - t[0]) if t.size else 0.0
     return scores, status
 
 
@@ -52,9 +53,10 @@ def format_summary(scores: dict, status: dict) -> str:
         + (f", mode {status['mode']}" if "mode" in status else "")
     )
     lines.append(
-        f"body acceleration: rms {_fmt(scores.get('body_acc_rms'), 'm/s^2')}, "
-        f"a_w {_fmt(scores.get('aw'), 'm/s^2')}, VDV {_fmt(scores.get('vdv'), 'm/s^1.75')}, "
-        f"MTVV {_fmt(scores.get('mtvv'), 'm/s^2')}"
+        f"body acceleration: rms {_fmt(scores.get('body_acc_rms_mps2'), 'm/s^2')}, "
+        f"a_w {_fmt(scores.get('aw_mps2'), 'm/s^2')}, "
+        f"VDV {_fmt(scores.get('vdv_mps175'), 'm/s^1.75')}, "
+        f"MTVV {_fmt(scores.get('mtvv_mps2'), 'm/s^2')}"
     )
     comfort = scores.get("comfort")
     if comfort:
@@ -64,9 +66,9 @@ def format_summary(scores: dict, status: dict) -> str:
     for name, c in corners.items():
         label = f"[{name}] " if name else ""
         lines.append(
-            f"{label}travel rms {_fmt(c.get('suspension_travel_rms'), 'm')}, "
-            f"max {_fmt(c.get('suspension_travel_max'), 'm')}; "
-            f"DLC {_fmt(c.get('dlc'))}; wheel hop {_fmt(c.get('wheel_hop_fraction'))}"
+            f"{label}travel rms {_fmt(c.get('travel_rms_m'), 'm')}, "
+            f"max {_fmt(c.get('travel_max_m'), 'm')}; "
+            f"DLC {_fmt(c.get('dlc'))}; wheel hop {_fmt(c.get('wheel_hop_share'))}"
         )
     if "missed_commands" in status:
         lines.append(

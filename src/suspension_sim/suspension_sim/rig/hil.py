@@ -19,9 +19,9 @@ Scorecard
 ---------
 Per scenario: ISO 2631-1 ``a_w`` (W_k weighted r.m.s. body acceleration, m/s^2; the largest
 over the corners), ``dlc`` (dynamic load coefficient, largest over the corners), suspension
-travel r.m.s. and max (m), settling time of the largest corner ``|az|`` after the last bump
-(s, bump scenarios; :func:`suspension_sim.metrics.vehicle_metrics.settling_time`, 2 % band),
-and the change of each against passive in % (negative: better). See docs/hil.md.
+travel r.m.s. and max (m), settling time of the largest corner ``|body_az_mps2|`` after the
+last bump (s, bump scenarios; :func:`suspension_sim.metrics.vehicle_metrics.settling_time`,
+2 % band), and the change of each against passive in % (negative: better). See docs/hil.md.
 """
 
 from __future__ import annotations
@@ -246,30 +246,19 @@ def scenario_metrics(columns: dict, scenario: Scenario) -> dict[str, float | Non
 
     from suspension_sim.metrics.score import score_time_history
     from suspension_sim.metrics.vehicle_metrics import settling_time, worst
+    from suspension_sim.model.channels import TIME
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         s = score_time_history(columns)
     corners = list((s.get("corners") or {"": s}).values())
-
-    def corner_worst(key):
-        return worst(c.get(key) for c in corners)
-
-    aw = corner_worst("aw")
-    out = {
-        "aw_mps2": aw if aw is not None else s.get("aw"),
-        "dlc": corner_worst("dlc"),
-        "travel_rms_m": corner_worst("suspension_travel_rms"),
-        "travel_max_m": corner_worst("suspension_travel_max"),
-        "settling_time_s": None,
-    }
+    out = {m: worst(c.get(m) for c in corners) for m in METRICS if m != "settling_time_s"}
+    out["settling_time_s"] = None
     if scenario.event_at_m is not None:
-        az = np.asarray(columns["az"]) if "az" in columns else None
-        if az is None:
-            az = np.column_stack([columns[k] for k in sorted(columns) if k.startswith("az_")])
-        a = np.abs(az) if az.ndim == 1 else np.abs(az).max(axis=1)
+        az = [columns[k] for k in sorted(columns) if k.startswith("body_az_mps2")]
+        a = np.abs(np.column_stack(az)).max(axis=1)
         out["settling_time_s"] = settling_time(
-            columns["t"], a, t_start_s=scenario.event_at_m / scenario.speed_mps, final_value=0.0
+            columns[TIME], a, t_start_s=scenario.event_at_m / scenario.speed_mps, final_value=0.0
         )
     return out
 
