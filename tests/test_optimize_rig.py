@@ -102,7 +102,7 @@ def test_knee_design_through_the_lockstep_rig_scores_as_predicted(tmp_path: Path
     bag = read_bag(rep["runs"][0]["bag"])
     assert bag.config["mode"] == "lockstep"
     assert bag.config["road"]["road_type"] == "csv"
-    assert bag.config["vehicle"]["corners"][0]["damper"]["c_nspm"] == pytest.approx(
+    assert bag.config["vehicle"]["corners"]["corner"]["damper"]["c_nspm"] == pytest.approx(
         float(res.X[res.chosen["knee"], 0])
     )
     per_run = rep["per_run"]["body_acc_rms_mps2"]

@@ -64,7 +64,7 @@ def _expected_score(columns, config):
         warnings.simplefilter("ignore")
         return score_time_history(
             columns,
-            travel_limit_m=config["vehicle"]["corners"][0]["travel_limit_m"],
+            travel_limit_m=config["vehicle"]["corners"]["corner"]["travel_limit_m"],
             masses={"m2_kg": 375.0, "k2_npm": 15000.0, "g_mps2": 9.81},
             rainflow_bins=run.RAINFLOW_BINS,
         )
@@ -104,8 +104,8 @@ def test_bag_report_files_and_headline_numbers(runs, tmp_path):
     text = (out / "report.html").read_text()
     expected = _expected_score(read_bag(runs["bag"]).columns, runs["config"])
     shown = _headline_values(text)
-    for key in ("aw", "vdv", "mtvv", "crest_factor", "a8", "a8_hours_to_action", "J", "J1",
-                "J2", "J3"):  # fmt: skip
+    for key in ("aw_mps2", "vdv_mps175", "mtvv_mps2", "crest_factor", "a8_mps2",
+                "a8_time_to_action_h", "J", "J1", "J2", "J3"):  # fmt: skip
         assert shown[key][0] == expected[key], key  # the very number, not a near one
         assert shown[key][1] == f"{expected[key]:.4g}", key
     for word in expected["comfort"]:
@@ -133,8 +133,8 @@ def test_csv_report_markdown_equals_bag_metrics(runs, tmp_path):
     for name in run.FIGURES.values():
         assert f"]({name})" in text
     expected = _expected_score(run.load_run(runs["csv"]).columns, runs["config"])
-    assert rep.metrics["aw"] == expected["aw"] and rep.metrics["J"] == expected["J"]
-    assert f"| {expected['aw']:.4g} | m/s²" in text
+    assert rep.metrics["aw_mps2"] == expected["aw_mps2"] and rep.metrics["J"] == expected["J"]
+    assert f"| {expected['aw_mps2']:.4g} | m/s²" in text
     # a rerun into the same folder replaces the report and keeps other files
     (out / "notes.txt").write_text("keep")
     document.write_report(runs["csv"], out, fmt="md", exposure_hours=2.5)
@@ -159,11 +159,11 @@ def test_full_car_report_has_one_column_per_corner(tmp_path):
     # the rainflow panels share bin edges and keep every cycle of the scorer's count
     cols = run.load_run(tmp_path / "full.csv").columns
     mats, r_edges, m_edges = plots.common_range_mean_matrices(
-        {s: cols[f"damper_force_{s}"] for s in rep.metrics["corners"]}
+        {s: cols[f"damper_force_n_{s}"] for s in rep.metrics["corners"]}
     )
     for s, c in rep.metrics["corners"].items():
         assert mats[s].sum() == pytest.approx(c["rainflow_cycles"], rel=1e-12), s
-    one_track = np.array_equal(cols["road_fl"], cols["road_fr"])
+    one_track = np.array_equal(cols["road_z_m_fl"], cols["road_z_m_fr"])
     assert set(rep.road_estimates) == ({"road"} if one_track else {"left", "right"})
 
 
@@ -212,7 +212,9 @@ def test_bag_without_vehicle_state(tmp_path):
 def test_record_too_short(tmp_path):
     t = np.arange(0, 1.0, 1e-3)
     p = tmp_path / "short.csv"
-    np.savetxt(p, np.c_[t, np.sin(20 * t)], delimiter=",", header="t,az", comments="")
+    np.savetxt(
+        p, np.c_[t, np.sin(20 * t)], delimiter=",", header="sim_time_s,body_az_mps2", comments=""
+    )
     with pytest.raises(ValueError, match="too short"):
         document.write_report(p, tmp_path / "rep")
     _assert_nothing_written(tmp_path / "rep")

@@ -8,7 +8,6 @@ are the same experiment and are scored by the same code.
 from __future__ import annotations
 
 import argparse
-import math
 
 
 def ranged(name: str, option: str, *, scale: float = 1.0, unit: str | None = None):
@@ -102,27 +101,11 @@ def resolve_road_spec(spec: str, vehicle) -> str:
 
 
 def vehicle_config(vehicle) -> dict:
-    """The vehicle as a JSON-ready dict for a run's embedded configuration.
+    """The vehicle as a run's embedded configuration: its vehicle file
+    (:func:`suspension_sim.model.vehicle_file.vehicle_to_dict`)."""
+    from suspension_sim.model.vehicle_file import vehicle_to_dict
 
-    Every dataclass becomes a mapping with its class name under ``"type"``, so a
-    reader sees which element law (``DualRateDamper``, ``TableSpring``, ...) was used.
-    """
-    import dataclasses
-
-    def conv(obj):
-        if dataclasses.is_dataclass(obj):
-            out = {"type": type(obj).__name__}
-            out.update({f.name: conv(getattr(obj, f.name)) for f in dataclasses.fields(obj)})
-            return out
-        if isinstance(obj, list | tuple):
-            return [conv(x) for x in obj]
-        if hasattr(obj, "items"):
-            return {str(k): conv(v) for k, v in obj.items()}
-        if isinstance(obj, float) and not math.isfinite(obj):
-            return str(obj)
-        return obj
-
-    return conv(vehicle)
+    return vehicle_to_dict(vehicle)
 
 
 def add_fault_arguments(parser: argparse.ArgumentParser, *, offline: bool) -> None:

@@ -397,3 +397,73 @@ def load_vehicle(spec: str | Path) -> Vehicle:
     except yaml.YAMLError as exc:
         raise ValueError(f"vehicle file {str(path)!r}: not valid YAML ({exc})") from None
     return vehicle_from_dict(data, name=name, variant=variant)
+
+
+def _spring_to_dict(s: Spring) -> dict[str, Any]:
+    if isinstance(s, LinearSpring):
+        return {"type": "linear", "k_npm": s.k_npm}
+    if isinstance(s, PiecewiseSpring):
+        out: dict[str, Any] = {"type": "piecewise", "k_npm": s.k_npm}
+        if math.isfinite(s.bump_clearance_m):
+            out.update(bump_clearance_m=s.bump_clearance_m, bump_k_npm=s.bump_k_npm)
+        if math.isfinite(s.rebound_clearance_m):
+            out.update(rebound_clearance_m=s.rebound_clearance_m, rebound_k_npm=s.rebound_k_npm)
+        return out
+    return {"type": "table", "deflection_m": list(s.deflection_m), "force_n": list(s.force_n),
+            "origin": s.origin}  # fmt: skip
+
+
+def _damper_to_dict(d: Damper) -> dict[str, Any]:
+    if isinstance(d, LinearDamper):
+        return {"type": "linear", "c_nspm": d.c_nspm}
+    if isinstance(d, DualRateDamper):
+        return {"type": "dual_rate", "c_comp_nspm": d.c_comp_nspm, "c_ext_nspm": d.c_ext_nspm}
+    return {"type": "table", "velocity_mps": list(d.velocity_mps), "force_n": list(d.force_n)}
+
+
+def _corner_to_dict(c: Corner) -> dict[str, Any]:
+    out: dict[str, Any] = {
+        "unsprung_mass_kg": c.unsprung_mass_kg,
+        "spring": _spring_to_dict(c.spring),
+        "damper": _damper_to_dict(c.damper),
+        "tyre": {"k_npm": c.tyre.k_npm, "c_nspm": c.tyre.c_nspm, "lift_off": c.tyre.lift_off},
+        "inerter_kg": c.inerter_kg,
+        "c_min_nspm": c.c_min_nspm,
+        "c_max_nspm": c.c_max_nspm,
+        "travel_limit_m": c.travel_limit_m,
+        "damper_lag_s": c.damper_lag_s,
+        "skyhook_c_nspm": c.skyhook_c_nspm,
+        "groundhook_c_nspm": c.groundhook_c_nspm,
+    }
+    if math.isfinite(c.damper_force_limit_n):
+        out["damper_force_limit_n"] = c.damper_force_limit_n
+    return out
+
+
+def vehicle_to_dict(vehicle: Vehicle) -> dict[str, Any]:
+    """The vehicle file of ``vehicle``: the mapping :func:`vehicle_from_dict` reads.
+
+    Every value is explicit (defaults included) and JSON- and YAML-ready (no infinities: an
+    unlimited stop or force limit is left out, as in a file). The selected variant is
+    applied and named in ``name``; ``vehicle_from_dict(vehicle_to_dict(v))`` equals ``v``
+    apart from the list of variants it was chosen from.
+    """
+    b = vehicle.body
+    body: dict[str, Any] = {"mass_kg": b.mass_kg}
+    if vehicle.model != "quarter":
+        body.update(pitch_inertia_kgm2=b.pitch_inertia_kgm2, a_m=b.a_m, b_m=b.b_m)
+    if vehicle.model == "full":
+        body.update(roll_inertia_kgm2=b.roll_inertia_kgm2, track_front_m=b.track_front_m,
+                    track_rear_m=b.track_rear_m)  # fmt: skip
+    out: dict[str, Any] = {
+        "name": vehicle.name,
+        "model": vehicle.model,
+        "source": vehicle.source,
+        "description": vehicle.description,
+        "gravity_mps2": vehicle.gravity_mps2,
+        "body": body,
+        "corners": {c.name: _corner_to_dict(c) for c in vehicle.corners},
+    }
+    if vehicle.controller_defaults:
+        out["controller_defaults"] = dict(vehicle.controller_defaults)
+    return out

@@ -77,7 +77,7 @@ def _style(ax, title: str | None = None, xlabel: str | None = None, ylabel: str 
 
 def run_title(rec: RunRecord) -> str:
     v = vehicle_of(rec.config)
-    parts = [v.get("name") or rec.source.name]
+    parts = [v.name if v is not None else rec.source.name]
     road = rec.config.get("road")
     if isinstance(road, dict) and road.get("spec"):
         parts.append(f"road {road['spec']}")

@@ -7,17 +7,19 @@ its configuration and its score.
 
 from __future__ import annotations
 
-import math
 import os
 import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from suspension_sim.model.channels import DISTANCE, TIME, corner_suffix
+
+if TYPE_CHECKING:
+    from suspension_sim.model.vehicle import Vehicle
 
 #: Shortest record a report accepts, s: the MTVV running r.m.s. integrates over 1 s and the
 #: acceleration PSD needs segments of at least 1 s (1 Hz resolution).
@@ -158,8 +160,7 @@ def load_run(path: str | os.PathLike[str], vehicle: str | None = None) -> RunRec
     else:
         rec = _load_csv(p)
         if vehicle is not None:
-            from suspension_sim.cli.run_args import vehicle_config
-            from suspension_sim.model.vehicle_file import load_vehicle
+            from suspension_sim.model.vehicle_file import load_vehicle, vehicle_to_dict
 
             veh = load_vehicle(vehicle)
             if veh.n_corners != len(rec.corners):
@@ -168,7 +169,7 @@ def load_run(path: str | os.PathLike[str], vehicle: str | None = None) -> RunRec
                     f"does not match {str(p)!r}, which has {len(rec.corners)} "
                     f"({', '.join(s or 'quarter car' for s in rec.corners) or 'none'})"
                 )
-            rec.config = {"vehicle": vehicle_config(veh), "vehicle_spec": vehicle}
+            rec.config = {"vehicle": vehicle_to_dict(veh), "vehicle_spec": vehicle}
     _check_record(rec)
     return rec
 
@@ -315,34 +316,32 @@ def _check_record(rec: RunRecord) -> None:
 # configuration
 
 
-def vehicle_of(config: Mapping[str, Any]) -> dict[str, Any]:
-    v = config.get("vehicle")
-    return v if isinstance(v, dict) else {}
+def vehicle_of(config: Mapping[str, Any]) -> Vehicle | None:
+    """The run's embedded vehicle (:func:`suspension_sim.bag.history.embedded_vehicle`)."""
+    from suspension_sim.bag.history import embedded_vehicle
+
+    return embedded_vehicle(dict(config))
 
 
 def travel_limits_m(config: Mapping[str, Any], corners: list[str]) -> dict[str, float]:
     """Travel limit per corner suffix from the configuration's vehicle, m (empty if unknown)."""
-    vc = vehicle_of(config).get("corners") or []
-    out = {}
-    for suffix, corner in zip(corners, vc, strict=False):
-        lim = corner.get("travel_limit_m") if isinstance(corner, dict) else None
-        if isinstance(lim, int | float) and math.isfinite(lim) and lim > 0:
-            out[suffix] = float(lim)
-    return out
+    v = vehicle_of(config)
+    if v is None:
+        return {}
+    return {s: c.travel_limit_m for s, c in zip(corners, v.corners, strict=False)}
 
 
 def damper_ranges_nspm(config: Mapping[str, Any], corners: list[str]) -> dict[str, tuple]:
     """Semi-active coefficient range ``(c_min, c_max)`` per corner suffix, N s/m (empty if
     unknown or not set)."""
-    vc = vehicle_of(config).get("corners") or []
-    out = {}
-    for suffix, corner in zip(corners, vc, strict=False):
-        if not isinstance(corner, dict):
-            continue
-        lo, hi = corner.get("c_min_nspm"), corner.get("c_max_nspm")
-        if isinstance(lo, int | float) and isinstance(hi, int | float) and hi > lo >= 0:
-            out[suffix] = (float(lo), float(hi))
-    return out
+    v = vehicle_of(config)
+    if v is None:
+        return {}
+    return {
+        s: (c.c_min_nspm, c.c_max_nspm)
+        for s, c in zip(corners, v.corners, strict=False)
+        if c.c_max_nspm > c.c_min_nspm >= 0
+    }
 
 
 def quarter_car_masses(config: Mapping[str, Any]) -> dict[str, float]:
@@ -350,20 +349,15 @@ def quarter_car_masses(config: Mapping[str, Any]) -> dict[str, float]:
 
     ``k2_npm`` is given only for a linear or trilinear spring (its rate between the stops).
     """
+    from suspension_sim.model.vehicle import LinearSpring, PiecewiseSpring
+
     v = vehicle_of(config)
-    if v.get("model") != "quarter":
+    if v is None or v.model != "quarter":
         return {}
-    out: dict[str, float] = {}
-    mass = (v.get("body") or {}).get("mass_kg")
-    if isinstance(mass, int | float) and mass > 0:
-        out["m2_kg"] = float(mass)
-    corners = v.get("corners") or []
-    spring = corners[0].get("spring", {}) if corners and isinstance(corners[0], dict) else {}
-    if spring.get("type") in ("LinearSpring", "PiecewiseSpring") and "k_npm" in spring:
-        out["k2_npm"] = float(spring["k_npm"])
-    g = v.get("gravity_mps2")
-    if isinstance(g, int | float) and g > 0:
-        out["g_mps2"] = float(g)
+    out = {"m2_kg": v.body.mass_kg, "g_mps2": v.gravity_mps2}
+    spring = v.corners[0].spring
+    if isinstance(spring, LinearSpring | PiecewiseSpring):
+        out["k2_npm"] = spring.k_npm
     return out
 
 
@@ -372,13 +366,11 @@ def run_configuration(rec: RunRecord) -> list[tuple[str, str]]:
     c = rec.config
     v = vehicle_of(c)
     rows: list[tuple[str, str]] = [("input", f"{rec.source} ({rec.kind})")]
-    if v:
-        desc = v.get("name", "?") + (f" ({v['model']})" if v.get("model") else "")
-        if v.get("description"):
-            desc += f": {v['description']}"
+    if v is not None:
+        desc = f"{v.name} ({v.model})" + (f": {v.description}" if v.description else "")
         rows.append(("vehicle", desc))
-        if v.get("source"):
-            rows.append(("vehicle source", str(v["source"])))
+        if v.source:
+            rows.append(("vehicle source", v.source))
     else:
         rows.append(("vehicle", f"not recorded ({len(rec.corners)} corner(s) in the record)"))
     road = c.get("road")
