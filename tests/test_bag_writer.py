@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+from suspension_sim.model.channels import BODY_CHANNELS, CORNER_CHANNELS
 
 TYPES = {
     "/vehicle/state": "suspension_interfaces/msg/VehicleState",
@@ -244,16 +245,7 @@ def test_columns_two_corners_and_road_assembly() -> None:
 
     from suspension_sim.bag.reader import assemble_road, vehicle_state_columns
 
-    fields = [
-        "road_z_m",
-        "body_z_m",
-        "wheel_z_m",
-        "body_az_mps2",
-        "travel_m",
-        "tyre_force_n",
-        "static_tyre_force_n",
-        "damper_force_n",
-    ]
+    fields = [f for f in CORNER_CHANNELS if f != "contact"]
     states = [
         SimpleNamespace(
             corner_count=2,
@@ -314,26 +306,8 @@ def test_bag_columns_match_the_simulate_csv_and_score(tmp_path: Path) -> None:
             s.contact = [True] * 4
             bag.write("/vehicle/state", serialize_message(s), k * 1_000_000)
     cols = read_bag(tmp_path / "full").columns
-    stems = [
-        "road_z_m",
-        "body_z_m",
-        "wheel_z_m",
-        "body_az_mps2",
-        "travel_m",
-        "tyre_force_n",
-        "static_tyre_force_n",
-    ]
-    stems += ["damper_force_n", "contact"]
-    corner = [f"{st}_{c}" for st in stems for c in ("fl", "fr", "rl", "rr")]
-    body = [
-        "heave_m",
-        "heave_acc_mps2",
-        "pitch_rad",
-        "pitch_acc_radps2",
-        "roll_rad",
-        "roll_acc_radps2",
-    ]
-    assert list(cols) == ["sim_time_s", "distance_m", *corner, *body]
+    corner = [f"{st}_{c}" for st in CORNER_CHANNELS for c in ("fl", "fr", "rl", "rr")]
+    assert list(cols) == ["sim_time_s", "distance_m", *corner, *BODY_CHANNELS]
     assert all(c.dtype == np.float64 and c.shape == (4000,) for c in cols.values())
     with pytest.warns(RecordWarning, match="shorter"):  # 4 s is a short record
         result = score_time_history(cols)

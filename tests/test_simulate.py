@@ -13,19 +13,11 @@ from suspension_sim.model.kernel_params import pack_vehicles
 from suspension_sim.model.simulate import road_inputs, simulate, write_csv
 from suspension_sim.model.vehicle_file import load_vehicle
 
-QUARTER_COLUMNS = [
-    "sim_time_s",
-    "distance_m",
-    "road_z_m",
-    "body_z_m",
-    "wheel_z_m",
-    "body_az_mps2",
-    "travel_m",
-    "tyre_force_n",
-    "static_tyre_force_n",
-    "damper_force_n",
-    "contact",
-]
+#: The header of a quarter-car CSV: the VehicleState field names.
+QUARTER_COLUMNS = (
+    "sim_time_s,distance_m,road_z_m,body_z_m,wheel_z_m,body_az_mps2,travel_m,tyre_force_n,"
+    "static_tyre_force_n,damper_force_n,contact"
+).split(",")
 
 
 def run_cli(argv):

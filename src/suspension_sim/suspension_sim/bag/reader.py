@@ -388,20 +388,13 @@ def topic_state_columns(topic: TopicData) -> dict[str, np.ndarray]:
 
 #: CDR size and numpy dtype of the fixed-size ROS primitive types (little endian).
 _CDR_PRIMITIVES = {
-    "bool": (1, "u1"),
-    "byte": (1, "u1"),
-    "char": (1, "u1"),
-    "uint8": (1, "u1"),
-    "int8": (1, "i1"),
-    "int16": (2, "<i2"),
-    "uint16": (2, "<u2"),
-    "int32": (4, "<i4"),
-    "uint32": (4, "<u4"),
-    "float32": (4, "<f4"),
-    "int64": (8, "<i8"),
-    "uint64": (8, "<u8"),
-    "float64": (8, "<f8"),
-}
+    name: (np.dtype(dtype).itemsize, dtype)
+    for names, dtype in (("bool byte char uint8", "u1"), ("int8", "i1"), ("int16", "<i2"),
+                         ("uint16", "<u2"), ("int32", "<i4"), ("uint32", "<u4"),
+                         ("float32", "<f4"), ("int64", "<i8"), ("uint64", "<u8"),
+                         ("float64", "<f8"))
+    for name in names.split()
+}  # fmt: skip
 
 
 def cdr_fixed_layout(

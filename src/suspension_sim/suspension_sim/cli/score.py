@@ -170,6 +170,12 @@ def _jsonable(obj):
     return obj
 
 
+#: ``score_time_history`` keyword -> attribute of the parsed options (all but the masses).
+_SCORE_OPTIONS = {"exposure_hours": "exposure_hours", "travel_limit_m": "travel_limit",
+                  "weights": "weights", "sn_exponent": "sn_exponent",
+                  "rainflow_bins": "rainflow_bins"}  # fmt: skip
+
+
 def run(args) -> int:
     import json
     import sys
@@ -184,15 +190,8 @@ def run(args) -> int:
         masses = _masses(args) or masses_from_config(config) or None
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", RecordWarning)
-            res = score_time_history(
-                columns,
-                exposure_hours=args.exposure_hours,
-                travel_limit_m=args.travel_limit,
-                weights=args.weights,
-                masses=masses,
-                sn_exponent=args.sn_exponent,
-                rainflow_bins=args.rainflow_bins,
-            )
+            options = {k: getattr(args, a) for k, a in _SCORE_OPTIONS.items()}
+            res = score_time_history(columns, masses=masses, **options)
     except (ValueError, OSError) as exc:
         raise CliError(str(exc)) from None
     for msg in res.get("warnings", []):
