@@ -64,7 +64,8 @@ def run(args: argparse.Namespace) -> int:
         raise CliError(str(exc)) from None
     m = rep.metrics
     print(
-        f"a_w {m['aw']:.4g} m/s^2, VDV {m['vdv']:.4g} m/s^1.75, MTVV {m['mtvv']:.4g} m/s^2, "
+        f"a_w {m['aw_mps2']:.4g} m/s^2, VDV {m['vdv_mps175']:.4g} m/s^1.75, "
+        f"MTVV {m['mtvv_mps2']:.4g} m/s^2, "
         f"comfort: {', '.join(m['comfort']) or '-'}"
     )
     for msg in m.get("warnings", []):
