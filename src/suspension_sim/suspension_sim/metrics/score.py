@@ -285,28 +285,40 @@ def score_time_history(
     if not (exposure_hours > 0 and math.isfinite(exposure_hours)):
         raise ValueError(f"exposure_hours: {exposure_hours!r} is not allowed (must be > 0)")
     res = {"duration_s": t.size / fs, "fs_hz": fs, **_ride_metrics(body, fs, exposure_hours)}
-    masses = dict(masses or {})
-    if "" in corners:
-        res.update(
-            _quarter_car(fs, body, corners[""], masses, weights, travel_limit_m, sn_exponent,
-                         notes, rainflow_bins)
-        )  # fmt: skip
-    elif corners:
-        res["corners"] = {
-            s: _corner_metrics(
-                c, travel_limit_m, sn_exponent=sn_exponent, fs_hz=fs, rainflow_bins=rainflow_bins
-            )
-            for s, c in sorted(corners.items())
-        }
-        for col, key in (("pitch_rad", "pitch_rms_rad"), ("roll_rad", "roll_rms_rad")):
-            if col in body:
-                res[key] = iso2631.rms(body[col])
+    res.update(
+        _vehicle_metrics(fs, body, corners, dict(masses or {}), weights, travel_limit_m,
+                         sn_exponent, notes, rainflow_bins)
+    )  # fmt: skip
     res.update(_event_settling(t, body, corners))
     if ignored:
         res["ignored_columns"] = sorted(ignored)
     res["warnings"] = notes
     for msg in notes:
         warnings.warn(msg, RecordWarning, stacklevel=2)
+    return res
+
+
+def _vehicle_metrics(
+    fs, body, corners, masses, weights, travel_limit_m, sn_exponent, notes, rainflow_bins
+) -> dict:
+    """Travel, tyre, fatigue and index metrics: at the top level for a quarter car, under
+    ``corners`` for a half or full car (with the body's pitch and roll r.m.s.)."""
+    if "" in corners:
+        return _quarter_car(fs, body, corners[""], masses, weights, travel_limit_m, sn_exponent,
+                            notes, rainflow_bins)  # fmt: skip
+    if not corners:
+        return {}
+    res: dict = {
+        "corners": {
+            s: _corner_metrics(
+                c, travel_limit_m, sn_exponent=sn_exponent, fs_hz=fs, rainflow_bins=rainflow_bins
+            )
+            for s, c in sorted(corners.items())
+        }
+    }
+    for col, key in (("pitch_rad", "pitch_rms_rad"), ("roll_rad", "roll_rms_rad")):
+        if col in body:
+            res[key] = iso2631.rms(body[col])
     return res
 
 
