@@ -16,6 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
+from suspension_sim.model.channels import body_acc_channel
+
 
 def _safe(label: str) -> str:
     return re.sub(r"[^A-Za-z0-9_.-]+", "_", label)
@@ -85,10 +87,10 @@ class RunStats:
         """Run ``i`` from its ``/vehicle/state`` columns (rows ``k0 .. n - 1`` count)."""
         from suspension_sim.optimize.evaluate import stats_from_columns
 
-        v, k0, n = self.vehicle, self.k0, self.n
-        self.stats[0, i] = stats_from_columns(columns, v, k0, n)
+        k0, n = self.k0, self.n
+        self.stats[0, i] = stats_from_columns(columns, self.vehicle, k0, n)
         if self.az is not None:
-            self.az[0, i] = (columns["az"] if v.model == "quarter" else columns["heave_acc"])[k0:n]
+            self.az[0, i] = columns[body_acc_channel(columns)][k0:n]
 
     def result(self):
         from suspension_sim.model.kernel_batch import BatchResult
@@ -132,10 +134,10 @@ def _rig_case(out: Path, name: str, case: dict, argv: list[str], n: int, dt: flo
         )
     rec = read_bag(bag)
     cols = rec.columns
-    if cols["t"].size < n or not np.allclose(cols["t"][:n], np.arange(n) * dt, atol=1e-9):
+    t = cols["sim_time_s"]
+    if t.size < n or not np.allclose(t[:n], np.arange(n) * dt, atol=1e-9):
         raise RuntimeError(
-            f"verify: bag {bag} holds {cols['t'].size} states (needs steps 0 .. {n - 1} "
-            f"at dt = {dt:g} s)"
+            f"verify: bag {bag} holds {t.size} states (needs steps 0 .. {n - 1} at dt = {dt:g} s)"
         )
     road = rec.road
     m = road.left_m.size
