@@ -83,12 +83,12 @@ def test_steady_state_sine_matches_frequency_response(preset):
 
 
 FULL_OUTPUTS = {  # linear output -> ridelab simulate column (minus its static value)
-    "body_acc": ("heave_acc", None),
-    "pitch_acc": ("pitch_acc", None),
-    "roll_acc": ("roll_acc", None),
-    "travel_fl": ("travel_fl", None),
-    "travel_rr": ("travel_rr", None),
-    "tyre_force_rl": ("tyre_force_rl", "static_tyre_force_rl"),
+    "body_acc": ("heave_acc_mps2", None),
+    "pitch_acc": ("pitch_acc_radps2", None),
+    "roll_acc": ("roll_acc_radps2", None),
+    "travel_fl": ("travel_m_fl", None),
+    "travel_rr": ("travel_m_rr", None),
+    "tyre_force_rl": ("tyre_force_n_rl", "static_tyre_force_n_rl"),
 }
 
 
