@@ -338,3 +338,23 @@ def test_inerter_adds_apparent_mass():
     fw = kt * 0.01 - fs  # on wheel: tyre dynamic force + reaction
     M = np.array([[ms + b, -b], [-b, mu + b]])
     np.testing.assert_allclose(xd[2:], np.linalg.solve(M, [fs, fw]), rtol=1e-13)
+
+
+def test_only_vehicles_with_a_skyhook_damper_pay_for_it():
+    """``P_SKYHOOK`` is set for a vehicle with sky-hook dampers and gates their force in the
+    scalar kernels; every other vehicle has it clear."""
+    from suspension_sim.model.kernel_params import P_SKYHOOK
+
+    flags = {name: pack_vehicle(load_vehicle(name))[P_SKYHOOK] for name in list_presets()}
+    hooked = {name for name, f in flags.items() if f}
+    assert hooked == {n for n in flags if any(c.skyhook_c_nspm for c in load_vehicle(n).corners)}
+    assert "verros2005-ideal-skyhook" in hooked
+    p = pack_vehicle(load_vehicle("verros2005-ideal-skyhook"))
+    x = np.array([0.0, 0.0, 0.5, 0.0])  # body moving up at 0.5 m/s, suspension at rest
+    xd = np.zeros(4)
+    z1 = np.zeros(1)
+    K.rhs(p, x, z1, z1, 0, z1, z1, xd)
+    p[P_SKYHOOK] = 0.0
+    xd_off = np.zeros(4)
+    K.rhs(p, x, z1, z1, 0, z1, z1, xd_off)
+    assert xd[2] < xd_off[2]  # the sky-hook damper brakes the body

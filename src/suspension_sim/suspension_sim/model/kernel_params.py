@@ -11,6 +11,8 @@ columns                  meaning
 ``P_NB``, ``P_NC``       body degrees of freedom (1, 2, 3) and corners (1, 2, 4)
 ``P_MASS .. P_IXX``      body mass, pitch and roll inertia
 ``P_WHEELBASE``          a + b, m (rear wheels see the road this much later)
+``P_SKYHOOK``            1.0 if a corner has a sky-hook damper (``C_CSKY != 0``), else 0.0:
+                         the scalar kernels skip the sky-hook terms of other cars
 ``P_MINV ..``            inverse mass matrix, ``N_DOF_MAX x N_DOF_MAX`` row-major
                          (inerters couple body and wheel accelerations, Eltaeb and Esmaio)
 ``P_CORNER + i*CB + C_*`` corner ``i`` (corner order fl, fr, rl, rr / f, r)
@@ -54,6 +56,7 @@ P_MASS = 2
 P_IYY = 3
 P_IXX = 4
 P_WHEELBASE = 5
+P_SKYHOOK = 6
 P_MINV = 8
 P_CORNER = P_MINV + N_DOF_MAX * N_DOF_MAX  # 57
 
@@ -196,6 +199,7 @@ def pack_vehicle(vehicle: Vehicle) -> np.ndarray:
     b = vehicle.body
     p[P_MASS], p[P_IYY], p[P_IXX] = b.mass_kg, b.pitch_inertia_kgm2, b.roll_inertia_kgm2
     p[P_WHEELBASE] = b.wheelbase_m
+    p[P_SKYHOOK] = 1.0 if any(c.skyhook_c_nspm != 0.0 for c in vehicle.corners) else 0.0
     n = nb + nc
     minv = np.linalg.inv(mass_matrix(vehicle))
     full = np.zeros((N_DOF_MAX, N_DOF_MAX))

@@ -70,6 +70,7 @@ from suspension_sim.model.kernel_params import (
     P_MINV,
     P_NB,
     P_NC,
+    P_SKYHOOK,
 )
 
 MODE_PASSIVE = 0
@@ -156,9 +157,9 @@ def _corner(p, o, zb, vb, zu, vu, rzi, rvi, mode, cci, cfi):
     """Element forces of the corner at offset ``o`` (the laws of :mod:`.elements`).
 
     ``cci``/``cfi`` are the commanded coefficient and force of this corner.
-    Returns ``(fs, fd, ft, fh)``: dynamic spring force and damper force on the body
-    (positive up), the total tyre contact force (with the ground-hook damper) and the
-    sky-hook force on the body (anchored to the inertial frame: no reaction on the wheel).
+    Returns ``(fs, fd, ft)``: dynamic spring force and damper force on the body
+    (positive up) and the total tyre contact force (with the ground-hook damper). The
+    sky-hook force (:func:`_body_force`) acts on the body only.
     """
     s = zb - zu
     sd = vb - vu
@@ -172,8 +173,17 @@ def _corner(p, o, zb, vb, zu, vu, rzi, rvi, mode, cci, cfi):
     # damper force limit in every mode (suspension_sim.model.actuator)
     fd = damper_force_limit(p, o, fd, 0)
     ft = tyre_contact_force(p, o, rzi, rvi, zu, vu, 0)
-    fh = skyhook_force(p, o, vb, 0)
-    return fs, fd, ft, fh
+    return fs, fd, ft
+
+
+@njit(cache=True, inline="always")
+def _body_force(p, o, f, vb, hooked):
+    """Force on the body of the corner at offset ``o``: suspension force ``f`` plus, for a
+    vehicle with sky-hook dampers (``hooked``, ``kernel_params.P_SKYHOOK``), the sky-hook
+    force (anchored to the inertial frame, no reaction on the wheel)."""
+    if hooked:
+        return f + skyhook_force(p, o, vb, 0)
+    return f
 
 
 # The right-hand sides read the road inputs as RZ[k, st, i] and the commands as CC[kc, i]
@@ -184,12 +194,12 @@ def _corner(p, o, zb, vb, zu, vu, rzi, rvi, mode, cci, cfi):
 def rhs_quarter(p, x, RZ, RV, k, st, mode, CC, CF, kc, xd):
     """``dx/dt`` of the quarter car (2 DOF): ``x = [z_body, z_wheel, dz_body, dz_wheel]``."""
     o = P_CORNER
-    fs, fd, ft, fh = _corner(
+    fs, fd, ft = _corner(
         p, o, x[0], x[2], x[1], x[3], RZ[k, st, 0], RV[k, st, 0], mode, CC[kc, 0], CF[kc, 0]
     )
     f = fs + fd
     qw = (ft - p[o + C_FT]) - f
-    fb = f + fh
+    fb = _body_force(p, o, f, x[2], p[P_SKYHOOK] != 0.0)
     m = P_MINV
     xd[0] = x[2]
     xd[1] = x[3]
@@ -208,18 +218,21 @@ def rhs_half(p, x, RZ, RV, k, st, mode, CC, CF, kc, xd):
     th = x[1]
     vh = x[4]
     vth = x[5]
-    fs0, fd0, ft0, fh0 = _corner(
-        p, o0, h - X0 * th, vh - X0 * vth, x[2], x[6], RZ[k, st, 0], RV[k, st, 0], mode,
+    hooked = p[P_SKYHOOK] != 0.0
+    vb0 = vh - X0 * vth
+    vb1 = vh - X1 * vth
+    fs0, fd0, ft0 = _corner(
+        p, o0, h - X0 * th, vb0, x[2], x[6], RZ[k, st, 0], RV[k, st, 0], mode,
         CC[kc, 0], CF[kc, 0],
     )  # fmt: skip
-    fs1, fd1, ft1, fh1 = _corner(
-        p, o1, h - X1 * th, vh - X1 * vth, x[3], x[7], RZ[k, st, 1], RV[k, st, 1], mode,
+    fs1, fd1, ft1 = _corner(
+        p, o1, h - X1 * th, vb1, x[3], x[7], RZ[k, st, 1], RV[k, st, 1], mode,
         CC[kc, 1], CF[kc, 1],
     )  # fmt: skip
     f0 = fs0 + fd0
     f1 = fs1 + fd1
-    fb0 = f0 + fh0
-    fb1 = f1 + fh1
+    fb0 = _body_force(p, o0, f0, vb0, hooked)
+    fb1 = _body_force(p, o1, f1, vb1, hooked)
     q0 = fb0 + fb1
     q1 = -X0 * fb0 - X1 * fb1
     q2 = (ft0 - p[o0 + C_FT]) - f0
@@ -246,16 +259,18 @@ def rhs_full(p, x, RZ, RV, k, st, mode, CC, CF, kc, xd):
     qw1 = 0.0
     qw2 = 0.0
     qw3 = 0.0
+    hooked = p[P_SKYHOOK] != 0.0
     for i in range(4):
         o = P_CORNER + i * CB
         X = p[o + C_X]
         Y = p[o + C_Y]
-        fs, fd, ft, fh = _corner(
-            p, o, h - X * th + Y * ph, vh - X * vth + Y * vph, x[3 + i], x[10 + i],
+        vb = vh - X * vth + Y * vph
+        fs, fd, ft = _corner(
+            p, o, h - X * th + Y * ph, vb, x[3 + i], x[10 + i],
             RZ[k, st, i], RV[k, st, i], mode, CC[kc, i], CF[kc, i],
         )  # fmt: skip
         f = fs + fd
-        fb = f + fh
+        fb = _body_force(p, o, f, vb, hooked)
         q0 += fb
         q1 -= X * fb
         q2 += Y * fb
@@ -341,7 +356,7 @@ def _fill_aux_impl(p, x, xd, RZ, RV, k, st, mode, CC, CF, kc, aux, ka):
         vu = x[n + nb + i]
         rzi = RZ[k, st, i]
         rvi = RV[k, st, i]
-        fs, fd, ft, _ = _corner(p, o, zb, vb, zu, vu, rzi, rvi, mode, CC[kc, i], CF[kc, i])
+        fs, fd, ft = _corner(p, o, zb, vb, zu, vu, rzi, rvi, mode, CC[kc, i], CF[kc, i])
         sd = vb - vu
         if mode == MODE_COEFFICIENT:
             cc = min(max(CC[kc, i], p[o + C_CMIN]), p[o + C_CMAX])
