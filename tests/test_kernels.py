@@ -340,6 +340,25 @@ def test_inerter_adds_apparent_mass():
     np.testing.assert_allclose(xd[2:], np.linalg.solve(M, [fs, fw]), rtol=1e-13)
 
 
+def test_packed_inverse_mass_matrix_is_the_inverse_to_the_bit():
+    """The packed ``M^-1`` of every preset, of a preset with other masses and of a car with
+    an inerter is
+    ``np.linalg.inv(mass_matrix)`` to the bit (the kernels' results depend on every bit)."""
+    from suspension_sim.model.kernel_params import N_DOF_MAX, P_MINV, mass_matrix
+
+    vehicles = [load_vehicle(name) for name in list_presets()]
+    v = load_vehicle("semar-t")
+    body = dataclasses.replace(v.body, mass_kg=1234.5, pitch_inertia_kgm2=2345.6)
+    corners = tuple(
+        dataclasses.replace(c, unsprung_mass_kg=33.3 + i) for i, c in enumerate(v.corners)
+    )
+    vehicles += [dataclasses.replace(v, body=body, corners=corners), quarter(b=50.0)]
+    for v in vehicles:
+        n = v.n_body_dof + v.n_corners
+        packed = pack_vehicle(v)[P_MINV : P_MINV + N_DOF_MAX * N_DOF_MAX].reshape(N_DOF_MAX, -1)
+        assert packed[:n, :n].tobytes() == np.linalg.inv(mass_matrix(v)).tobytes(), v.name
+
+
 def test_only_vehicles_with_a_skyhook_damper_pay_for_it():
     """``P_SKYHOOK`` is set for a vehicle with sky-hook dampers and gates their force in the
     scalar kernels; every other vehicle has it clear."""

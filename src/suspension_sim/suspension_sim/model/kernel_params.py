@@ -167,6 +167,17 @@ def damper_pwl(damper):
     raise TypeError(damper)
 
 
+def _mass_inputs(vehicle: Vehicle, pos: np.ndarray):
+    """Body rows ``T``, body inertias, unsprung masses and inerters of :func:`mass_matrix`."""
+    nb = vehicle.n_body_dof
+    T = np.array([[1.0, -float(pos[i, 0]), float(pos[i, 1])][:nb] for i in range(len(pos))])
+    b = vehicle.body
+    inertia = [b.mass_kg, b.pitch_inertia_kgm2, b.roll_inertia_kgm2][:nb]
+    mu = [c.unsprung_mass_kg for c in vehicle.corners]
+    inerter = [c.inerter_kg for c in vehicle.corners]
+    return T, inertia, mu, inerter
+
+
 def mass_matrix(vehicle: Vehicle) -> np.ndarray:
     """Mass matrix of the generalized coordinates ``[heave, (pitch, (roll)), z_wheel...]``.
 
@@ -175,14 +186,16 @@ def mass_matrix(vehicle: Vehicle) -> np.ndarray:
     :func:`~suspension_sim.linear.models.mass_matrix_of`; inerters ``b_i`` add
     ``b_i E_i^T E_i``, Eltaeb and Esmaio, eqs. 1-2).
     """
-    nb, nc = vehicle.n_body_dof, vehicle.n_corners
-    pos = vehicle.corner_positions_m()
-    T = np.array([[1.0, -float(pos[i, 0]), float(pos[i, 1])][:nb] for i in range(nc)])
-    b = vehicle.body
-    inertia = [b.mass_kg, b.pitch_inertia_kgm2, b.roll_inertia_kgm2][:nb]
-    mu = [c.unsprung_mass_kg for c in vehicle.corners]
-    inerter = [c.inerter_kg for c in vehicle.corners]
-    return mass_matrix_of(T, inertia, mu, inerter)
+    return mass_matrix_of(*_mass_inputs(vehicle, vehicle.corner_positions_m()))
+
+
+def _inverse_mass_matrix(vehicle: Vehicle, pos: np.ndarray) -> np.ndarray:
+    """``inv(mass_matrix(vehicle))``; without inerters the matrix is diagonal and its
+    inverse ``1 / m`` (the same numbers as ``np.linalg.inv``, without its overhead)."""
+    T, inertia, mu, inerter = _mass_inputs(vehicle, pos)
+    if not any(inerter):
+        return np.diag(1.0 / np.array(inertia + mu))
+    return np.linalg.inv(mass_matrix_of(T, inertia, mu, inerter))
 
 
 def pack_vehicle(vehicle: Vehicle) -> np.ndarray:
@@ -201,12 +214,11 @@ def pack_vehicle(vehicle: Vehicle) -> np.ndarray:
     p[P_WHEELBASE] = b.wheelbase_m
     p[P_SKYHOOK] = 1.0 if any(c.skyhook_c_nspm != 0.0 for c in vehicle.corners) else 0.0
     n = nb + nc
-    minv = np.linalg.inv(mass_matrix(vehicle))
+    pos = vehicle.corner_positions_m()
     full = np.zeros((N_DOF_MAX, N_DOF_MAX))
-    full[:n, :n] = minv
+    full[:n, :n] = _inverse_mass_matrix(vehicle, pos)
     p[P_MINV : P_MINV + N_DOF_MAX * N_DOF_MAX] = full.ravel()
     st = vehicle.static
-    pos = vehicle.corner_positions_m()
     delays = vehicle.axle_delays_m()
     tracks = vehicle.corner_tracks()
     for i, c in enumerate(vehicle.corners):
