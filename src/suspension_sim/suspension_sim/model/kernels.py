@@ -41,10 +41,7 @@ from __future__ import annotations
 
 import numpy as np
 from controller_node.laws import compute_command
-from numba import njit, types
-from numba.core import cgutils
-from numba.extending import intrinsic
-from numba.np.numpy_support import carray
+from numba import njit
 from road_publisher.sampling import interp_height
 
 from suspension_sim.model.actuator import ACT_MODE, ACT_ROWS, apply_actuator
@@ -117,39 +114,6 @@ WORK_LEN = 2 * N_DOF_MAX
 def new_work() -> np.ndarray:
     """Work array for :func:`rk4_step` and :func:`corner_measurements`."""
     return np.zeros((N_WORK, WORK_LEN))
-
-
-@intrinsic
-def _stack_floats(typingctx, size):
-    """Pointer to ``size`` float64 on the stack frame of the calling kernel (``size`` a literal).
-
-    The storage is one ``alloca`` in the entry block (once per call of the kernel, not per
-    loop iteration); its contents are undefined until written.
-    """
-    if not isinstance(size, types.IntegerLiteral):
-        return None
-    n = size.literal_value
-
-    def codegen(context, builder, sig, args):
-        return cgutils.alloca_once(builder, context.get_value_type(types.float64), size=n)
-
-    return types.CPointer(types.float64)(size), codegen
-
-
-@njit(cache=True, inline="always")
-def _local(n):
-    """Zeroed float64 work array of literal length ``n`` that lives on the kernel's stack.
-
-    Unlike ``np.zeros`` (heap memory that may alias every other array argument) LLVM can
-    keep such an array in registers when the code indexing it is inlined and its indices are
-    compile-time constants: the state and stage vectors of an RK4 step then never make a
-    round trip through memory. The arithmetic is unchanged (no fastmath), so results are
-    bit-identical to heap work arrays.
-    """
-    a = carray(_stack_floats(n), (n,))
-    for j in range(n):
-        a[j] = 0.0
-    return a
 
 
 @njit(cache=True, inline="always")
@@ -558,13 +522,26 @@ def _laws_stamp() -> int:
     return zlib.crc32(Path(laws.__file__).read_bytes())
 
 
-def _make_closed_loop(laws_stamp: int):
-    """Closed-loop kernel with ``compute_command`` compiled in as a global.
+@njit(cache=True, inline="always")
+def _record_acc(rec_acc, k, xd, n):
+    """Row ``k`` of the generalized accelerations from ``dx/dt`` (``xd[n:2n]``)."""
+    for j in range(n):
+        rec_acc[k, j] = xd[n + j]
 
-    numba's cache does not notice when a called function in another file changes; the
-    closure holds the CRC of ``laws.py`` and numba hashes closure cells into its cache
-    key, so an edited law recompiles instead of running stale cached code.
-    """
+
+@njit(cache=True, inline="always")
+def _record_command(rec_cmd, k, mode, out_coef, out_force, nc):
+    """Row ``k`` of ``rec_cmd``: the command as the law gave it (the rig's /damper/command)."""
+    rec_cmd[k, 0] = mode
+    for i in range(nc):
+        rec_cmd[k, 1 + i] = out_coef[i]
+        rec_cmd[k, 1 + nc + i] = out_force[i]
+
+
+def _make_closed_loop(laws_stamp: int):
+    """Closed-loop kernel with ``compute_command`` compiled in as a global; the closure
+    holds the CRC of ``laws.py``, which numba hashes into the cache key (an edited law
+    recompiles instead of running stale cached code)."""
 
     def simulate_closed_loop(
         p, x0, road_z, road_v, dt, n_steps, law_id, gains, rec_x, rec_acc, rec_aux,
@@ -573,66 +550,40 @@ def _make_closed_loop(laws_stamp: int):
         """Closed-loop run with the numba control law evaluated inside the loop.
 
         For each step ``k``: measurements of state ``k`` with the actuator's output of
-        step ``k - 1`` (the sampling convention of the module docstring; they are row ``k``
-        of the records and what the sim node publishes as ``VehicleState`` ``k``), then
+        step ``k - 1`` (row ``k`` of the records, the sim node's ``VehicleState`` ``k``),
         ``mode = compute_command(law_id, gains, meas, dt, memory, out_coef, out_force)``
-        (the contract of ``controller_node.laws``), then the damper actuator
-        (``actuator.apply_actuator``: range, first-order lag), then one RK4 step with the
-        actuator's output held over the step. ``rec_cmd`` holds the law's command.
-
-        Parameters
-        ----------
-        road_z, road_v, rec_x, rec_acc, rec_aux
-            As in :func:`simulate_open_loop` (records of states 0 .. N).
-        law_id : int
-        gains : float64[:]
-        rec_cmd : float64[:, :]
-            Output per step: mode, then nc coefficients, then nc forces; shape (N, 1 + 2 nc).
-
-        Returns
-        -------
-        int
-            -1 on success, else the step index at which the state diverged.
+        (the contract of ``controller_node.laws``), the damper actuator
+        (``actuator.apply_actuator``: range, first-order lag), one RK4 step with the
+        actuator's output held over it. ``road_z, road_v, rec_x, rec_acc, rec_aux`` as in
+        ``open_loop.simulate_open_loop`` (records of states 0 .. N); ``rec_cmd`` (N, 1 + 2 nc)
+        holds the law's mode, coefficients and forces. Returns -1 on success, else the step
+        at which the state diverged.
         """
         if laws_stamp < 0:  # never (a CRC is >= 0); references the stamp so it is a closure cell
             return -2
-        nb = int(p[P_NB])
         nc = int(p[P_NC])
-        n = nb + nc
+        n = int(p[P_NB]) + nc
         n2 = 2 * n
-        k1 = np.zeros(n2)
-        k2 = np.zeros(n2)
-        k3 = np.zeros(n2)
-        k4 = np.zeros(n2)
-        xt = np.zeros(n2)
-        xd = np.zeros(n2)
-        meas = np.zeros((nc, N_MEAS))
-        body = np.zeros(9)
-        memory = np.zeros((nc, 4))
-        out_coef = np.zeros(nc)
-        out_force = np.zeros(nc)
+        w = np.zeros((6, n2))  # RK4 stages k1..k4, stage state, dx/dt of the records
+        k1, k2, k3, k4, xt, xd = w[0], w[1], w[2], w[3], w[4], w[5]
+        meas, body, memory = np.zeros((nc, N_MEAS)), np.zeros(9), np.zeros((nc, 4))
+        out_coef, out_force = np.zeros(nc), np.zeros(nc)
         cmd = np.zeros((2, nc))  # applied by the actuator: row 0 coefficients, row 1 forces
-        CC = cmd[0:1]
-        CF = cmd[1:2]
+        CC, CF = cmd[0:1], cmd[1:2]
         act = np.zeros((ACT_ROWS, nc))
         act[ACT_MODE, 0] = -1.0  # actuator.new_actuator_state
         mode = 0
-        x = np.empty(n2)
-        xn = np.empty(n2)
+        x, xn = np.empty(n2), np.empty(n2)
         for j in range(n2):
             x[j] = x0[j]
             rec_x[0, j] = x[j]
         for k in range(n_steps):
             _measure(p, x, road_z, road_v, k, 0, mode, CC, CF, 0, meas, body, rec_aux, k, xd)
-            for j in range(n):
-                rec_acc[k, j] = xd[n + j]
+            _record_acc(rec_acc, k, xd, n)
             mode = compute_command(law_id, gains, meas, dt, memory, out_coef, out_force)
             apply_actuator(p, nc, mode, out_coef, out_force, act, dt, cmd[0], cmd[1])
             _rk4(p, nc, n2, x, road_z, road_v, k, mode, CC, CF, 0, dt, xn, k1, k2, k3, k4, xt)
-            rec_cmd[k, 0] = mode
-            for i in range(nc):  # the command as the law gave it (the rig's /damper/command)
-                rec_cmd[k, 1 + i] = out_coef[i]
-                rec_cmd[k, 1 + nc + i] = out_force[i]
+            _record_command(rec_cmd, k, mode, out_coef, out_force, nc)
             if not state_ok(p, xn):
                 return k
             for j in range(n2):
@@ -640,8 +591,7 @@ def _make_closed_loop(laws_stamp: int):
                 rec_x[k + 1, j] = xn[j]
         kr, st = _last_state_road(road_z, n_steps)
         _measure(p, x, road_z, road_v, kr, st, mode, CC, CF, 0, meas, body, rec_aux, n_steps, xd)
-        for j in range(n):
-            rec_acc[n_steps, j] = xd[n + j]
+        _record_acc(rec_acc, n_steps, xd, n)
         return -1
 
     return njit(cache=True)(simulate_closed_loop)

@@ -9,7 +9,10 @@ costs no extra right-hand side per step.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, types
+from numba.core import cgutils
+from numba.extending import intrinsic
+from numba.np.numpy_support import carray
 
 from suspension_sim.model.kernel_params import P_NB, P_NC
 from suspension_sim.model.kernels import (
@@ -19,13 +22,45 @@ from suspension_sim.model.kernels import (
     _fill_aux,
     _fill_aux_inline,
     _last_state_road,
-    _local,
     _rhs,
     _rk4_full_inline,
     _rk4_half_inline,
     _rk4_quarter_inline,
     _state_ok_inline,
 )
+
+
+@intrinsic
+def _stack_floats(typingctx, size):
+    """Pointer to ``size`` float64 on the stack frame of the calling kernel (``size`` a literal).
+
+    The storage is one ``alloca`` in the entry block (once per call of the kernel, not per
+    loop iteration); its contents are undefined until written.
+    """
+    if not isinstance(size, types.IntegerLiteral):
+        return None
+    n = size.literal_value
+
+    def codegen(context, builder, sig, args):
+        return cgutils.alloca_once(builder, context.get_value_type(types.float64), size=n)
+
+    return types.CPointer(types.float64)(size), codegen
+
+
+@njit(cache=True, inline="always")
+def _local(n):
+    """Zeroed float64 work array of literal length ``n`` that lives on the kernel's stack.
+
+    Unlike ``np.zeros`` (heap memory that may alias every other array argument) LLVM can
+    keep such an array in registers when the code indexing it is inlined and its indices are
+    compile-time constants: the state and stage vectors of an RK4 step then never make a
+    round trip through memory. The arithmetic is unchanged (no fastmath), so results are
+    bit-identical to heap work arrays.
+    """
+    a = carray(_stack_floats(n), (n,))
+    for j in range(n):
+        a[j] = 0.0
+    return a
 
 
 @njit(cache=True, inline="always")
@@ -99,96 +134,55 @@ _records_convention = njit(cache=True)(_records_convention)
 # (bit-identical records, tests/test_open_loop_identity.py; docs/models.md "Performance").
 
 
-@njit(cache=True)
-def _open_loop_quarter(
-    p, x0, road_z, road_v, dt, n_steps, modes, cmd_c, cmd_f, rec_x, rec_acc, rec_aux
-):
-    n2 = 4
-    k1 = _local(4)
-    k2 = _local(4)
-    k3 = _local(4)
-    k4 = _local(4)
-    xt = _local(4)
-    x = _local(4)
-    xn = _local(4)
-    for j in range(n2):
-        x[j] = x0[j]
-        rec_x[0, j] = x[j]
-    for k in range(n_steps):
-        mode = modes[k]
-        _rk4_quarter_inline(
-            p, x, road_z, road_v, k, mode, cmd_c, cmd_f, k, dt, xn, k1, k2, k3, k4, xt
+def _make_open_loop(nc, n2):
+    """Open-loop time loop of the model with ``nc`` corners and state length ``n2``, both
+    compile-time constants (closure integers: the same cache key in every process)."""
+
+    def open_loop(p, x0, road_z, road_v, dt, n_steps, modes, cmd_c, cmd_f, rec_x, rec_acc, rec_aux):
+        n = n2 // 2
+        k1 = _local(n2)
+        k2 = _local(n2)
+        k3 = _local(n2)
+        k4 = _local(n2)
+        xt = _local(n2)
+        x = _local(n2)
+        xn = _local(n2)
+        for j in range(n2):
+            x[j] = x0[j]
+            rec_x[0, j] = x[j]
+        for k in range(n_steps):
+            mode = modes[k]
+            if nc == 1:
+                _rk4_quarter_inline(
+                    p, x, road_z, road_v, k, mode, cmd_c, cmd_f, k, dt, xn, k1, k2, k3, k4, xt
+                )
+            elif nc == 2:
+                _rk4_half_inline(
+                    p, x, road_z, road_v, k, mode, cmd_c, cmd_f, k, dt, xn, k1, k2, k3, k4, xt
+                )
+            else:
+                _rk4_full_inline(
+                    p, x, road_z, road_v, k, mode, cmd_c, cmd_f, k, dt, xn, k1, k2, k3, k4, xt
+                )
+            _fill_aux_inline(p, x, k1, road_z, road_v, k, 0, mode, cmd_c, cmd_f, k, rec_aux, k)
+            for j in range(n):
+                rec_acc[k, j] = k1[n + j]
+            if not _state_ok_inline(p, xn):
+                return k
+            for j in range(n2):
+                x[j] = xn[j]
+                rec_x[k + 1, j] = xn[j]
+        _records_convention(
+            p, rec_x, n_steps, road_z, road_v, modes, cmd_c, cmd_f, rec_acc, rec_aux
         )
-        _fill_aux_inline(p, x, k1, road_z, road_v, k, 0, mode, cmd_c, cmd_f, k, rec_aux, k)
-        for j in range(2):
-            rec_acc[k, j] = k1[2 + j]
-        if not _state_ok_inline(p, xn):
-            return k
-        for j in range(n2):
-            x[j] = xn[j]
-            rec_x[k + 1, j] = xn[j]
-    _records_convention(p, rec_x, n_steps, road_z, road_v, modes, cmd_c, cmd_f, rec_acc, rec_aux)
-    return -1
+        return -1
+
+    return njit(cache=True)(open_loop)
 
 
-@njit(cache=True)
-def _open_loop_half(
-    p, x0, road_z, road_v, dt, n_steps, modes, cmd_c, cmd_f, rec_x, rec_acc, rec_aux
-):
-    n2 = 8
-    k1 = _local(8)
-    k2 = _local(8)
-    k3 = _local(8)
-    k4 = _local(8)
-    xt = _local(8)
-    x = _local(8)
-    xn = _local(8)
-    for j in range(n2):
-        x[j] = x0[j]
-        rec_x[0, j] = x[j]
-    for k in range(n_steps):
-        mode = modes[k]
-        _rk4_half_inline(p, x, road_z, road_v, k, mode, cmd_c, cmd_f, k, dt, xn, k1, k2, k3, k4, xt)
-        _fill_aux_inline(p, x, k1, road_z, road_v, k, 0, mode, cmd_c, cmd_f, k, rec_aux, k)
-        for j in range(4):
-            rec_acc[k, j] = k1[4 + j]
-        if not _state_ok_inline(p, xn):
-            return k
-        for j in range(n2):
-            x[j] = xn[j]
-            rec_x[k + 1, j] = xn[j]
-    _records_convention(p, rec_x, n_steps, road_z, road_v, modes, cmd_c, cmd_f, rec_acc, rec_aux)
-    return -1
-
-
-@njit(cache=True)
-def _open_loop_full(
-    p, x0, road_z, road_v, dt, n_steps, modes, cmd_c, cmd_f, rec_x, rec_acc, rec_aux
-):
-    n2 = 14
-    k1 = _local(14)
-    k2 = _local(14)
-    k3 = _local(14)
-    k4 = _local(14)
-    xt = _local(14)
-    x = _local(14)
-    xn = _local(14)
-    for j in range(n2):
-        x[j] = x0[j]
-        rec_x[0, j] = x[j]
-    for k in range(n_steps):
-        mode = modes[k]
-        _rk4_full_inline(p, x, road_z, road_v, k, mode, cmd_c, cmd_f, k, dt, xn, k1, k2, k3, k4, xt)
-        _fill_aux_inline(p, x, k1, road_z, road_v, k, 0, mode, cmd_c, cmd_f, k, rec_aux, k)
-        for j in range(7):
-            rec_acc[k, j] = k1[7 + j]
-        if not _state_ok_inline(p, xn):
-            return k
-        for j in range(n2):
-            x[j] = xn[j]
-            rec_x[k + 1, j] = xn[j]
-    _records_convention(p, rec_x, n_steps, road_z, road_v, modes, cmd_c, cmd_f, rec_acc, rec_aux)
-    return -1
+_open_loop_quarter = _make_open_loop(1, 4)
+_open_loop_half = _make_open_loop(2, 8)
+_open_loop_full = _make_open_loop(4, 14)
 
 
 @njit(cache=True)
