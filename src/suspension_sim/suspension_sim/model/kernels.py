@@ -41,10 +41,7 @@ from __future__ import annotations
 
 import numpy as np
 from controller_node.laws import compute_command
-from numba import njit, types
-from numba.core import cgutils
-from numba.extending import intrinsic
-from numba.np.numpy_support import carray
+from numba import njit
 from road_publisher.sampling import interp_height
 
 from suspension_sim.model.actuator import ACT_MODE, ACT_ROWS, apply_actuator
@@ -70,6 +67,7 @@ from suspension_sim.model.kernel_params import (
     P_MINV,
     P_NB,
     P_NC,
+    P_SKYHOOK,
 )
 
 MODE_PASSIVE = 0
@@ -118,47 +116,14 @@ def new_work() -> np.ndarray:
     return np.zeros((N_WORK, WORK_LEN))
 
 
-@intrinsic
-def _stack_floats(typingctx, size):
-    """Pointer to ``size`` float64 on the stack frame of the calling kernel (``size`` a literal).
-
-    The storage is one ``alloca`` in the entry block (once per call of the kernel, not per
-    loop iteration); its contents are undefined until written.
-    """
-    if not isinstance(size, types.IntegerLiteral):
-        return None
-    n = size.literal_value
-
-    def codegen(context, builder, sig, args):
-        return cgutils.alloca_once(builder, context.get_value_type(types.float64), size=n)
-
-    return types.CPointer(types.float64)(size), codegen
-
-
-@njit(cache=True, inline="always")
-def _local(n):
-    """Zeroed float64 work array of literal length ``n`` that lives on the kernel's stack.
-
-    Unlike ``np.zeros`` (heap memory that may alias every other array argument) LLVM can
-    keep such an array in registers when the code indexing it is inlined and its indices are
-    compile-time constants: the state and stage vectors of an RK4 step then never make a
-    round trip through memory. The arithmetic is unchanged (no fastmath), so results are
-    bit-identical to heap work arrays.
-    """
-    a = carray(_stack_floats(n), (n,))
-    for j in range(n):
-        a[j] = 0.0
-    return a
-
-
 @njit(cache=True, inline="always")
 def _corner(p, o, zb, vb, zu, vu, rzi, rvi, mode, cci, cfi):
     """Element forces of the corner at offset ``o`` (the laws of :mod:`.elements`).
 
     ``cci``/``cfi`` are the commanded coefficient and force of this corner.
-    Returns ``(fs, fd, ft, fh)``: dynamic spring force and damper force on the body
-    (positive up), the total tyre contact force (with the ground-hook damper) and the
-    sky-hook force on the body (anchored to the inertial frame: no reaction on the wheel).
+    Returns ``(fs, fd, ft)``: dynamic spring force and damper force on the body
+    (positive up) and the total tyre contact force (with the ground-hook damper). The
+    sky-hook force (:func:`_body_force`) acts on the body only.
     """
     s = zb - zu
     sd = vb - vu
@@ -172,8 +137,17 @@ def _corner(p, o, zb, vb, zu, vu, rzi, rvi, mode, cci, cfi):
     # damper force limit in every mode (suspension_sim.model.actuator)
     fd = damper_force_limit(p, o, fd, 0)
     ft = tyre_contact_force(p, o, rzi, rvi, zu, vu, 0)
-    fh = skyhook_force(p, o, vb, 0)
-    return fs, fd, ft, fh
+    return fs, fd, ft
+
+
+@njit(cache=True, inline="always")
+def _body_force(p, o, f, vb, hooked):
+    """Force on the body of the corner at offset ``o``: suspension force ``f`` plus, for a
+    vehicle with sky-hook dampers (``hooked``, ``kernel_params.P_SKYHOOK``), the sky-hook
+    force (anchored to the inertial frame, no reaction on the wheel)."""
+    if hooked:
+        return f + skyhook_force(p, o, vb, 0)
+    return f
 
 
 # The right-hand sides read the road inputs as RZ[k, st, i] and the commands as CC[kc, i]
@@ -184,12 +158,12 @@ def _corner(p, o, zb, vb, zu, vu, rzi, rvi, mode, cci, cfi):
 def rhs_quarter(p, x, RZ, RV, k, st, mode, CC, CF, kc, xd):
     """``dx/dt`` of the quarter car (2 DOF): ``x = [z_body, z_wheel, dz_body, dz_wheel]``."""
     o = P_CORNER
-    fs, fd, ft, fh = _corner(
+    fs, fd, ft = _corner(
         p, o, x[0], x[2], x[1], x[3], RZ[k, st, 0], RV[k, st, 0], mode, CC[kc, 0], CF[kc, 0]
     )
     f = fs + fd
     qw = (ft - p[o + C_FT]) - f
-    fb = f + fh
+    fb = _body_force(p, o, f, x[2], p[P_SKYHOOK] != 0.0)
     m = P_MINV
     xd[0] = x[2]
     xd[1] = x[3]
@@ -208,18 +182,21 @@ def rhs_half(p, x, RZ, RV, k, st, mode, CC, CF, kc, xd):
     th = x[1]
     vh = x[4]
     vth = x[5]
-    fs0, fd0, ft0, fh0 = _corner(
-        p, o0, h - X0 * th, vh - X0 * vth, x[2], x[6], RZ[k, st, 0], RV[k, st, 0], mode,
+    hooked = p[P_SKYHOOK] != 0.0
+    vb0 = vh - X0 * vth
+    vb1 = vh - X1 * vth
+    fs0, fd0, ft0 = _corner(
+        p, o0, h - X0 * th, vb0, x[2], x[6], RZ[k, st, 0], RV[k, st, 0], mode,
         CC[kc, 0], CF[kc, 0],
     )  # fmt: skip
-    fs1, fd1, ft1, fh1 = _corner(
-        p, o1, h - X1 * th, vh - X1 * vth, x[3], x[7], RZ[k, st, 1], RV[k, st, 1], mode,
+    fs1, fd1, ft1 = _corner(
+        p, o1, h - X1 * th, vb1, x[3], x[7], RZ[k, st, 1], RV[k, st, 1], mode,
         CC[kc, 1], CF[kc, 1],
     )  # fmt: skip
     f0 = fs0 + fd0
     f1 = fs1 + fd1
-    fb0 = f0 + fh0
-    fb1 = f1 + fh1
+    fb0 = _body_force(p, o0, f0, vb0, hooked)
+    fb1 = _body_force(p, o1, f1, vb1, hooked)
     q0 = fb0 + fb1
     q1 = -X0 * fb0 - X1 * fb1
     q2 = (ft0 - p[o0 + C_FT]) - f0
@@ -246,16 +223,18 @@ def rhs_full(p, x, RZ, RV, k, st, mode, CC, CF, kc, xd):
     qw1 = 0.0
     qw2 = 0.0
     qw3 = 0.0
+    hooked = p[P_SKYHOOK] != 0.0
     for i in range(4):
         o = P_CORNER + i * CB
         X = p[o + C_X]
         Y = p[o + C_Y]
-        fs, fd, ft, fh = _corner(
-            p, o, h - X * th + Y * ph, vh - X * vth + Y * vph, x[3 + i], x[10 + i],
+        vb = vh - X * vth + Y * vph
+        fs, fd, ft = _corner(
+            p, o, h - X * th + Y * ph, vb, x[3 + i], x[10 + i],
             RZ[k, st, i], RV[k, st, i], mode, CC[kc, i], CF[kc, i],
         )  # fmt: skip
         f = fs + fd
-        fb = f + fh
+        fb = _body_force(p, o, f, vb, hooked)
         q0 += fb
         q1 -= X * fb
         q2 += Y * fb
@@ -341,7 +320,7 @@ def _fill_aux_impl(p, x, xd, RZ, RV, k, st, mode, CC, CF, kc, aux, ka):
         vu = x[n + nb + i]
         rzi = RZ[k, st, i]
         rvi = RV[k, st, i]
-        fs, fd, ft, _ = _corner(p, o, zb, vb, zu, vu, rzi, rvi, mode, CC[kc, i], CF[kc, i])
+        fs, fd, ft = _corner(p, o, zb, vb, zu, vu, rzi, rvi, mode, CC[kc, i], CF[kc, i])
         sd = vb - vu
         if mode == MODE_COEFFICIENT:
             cc = min(max(CC[kc, i], p[o + C_CMIN]), p[o + C_CMAX])
@@ -543,13 +522,26 @@ def _laws_stamp() -> int:
     return zlib.crc32(Path(laws.__file__).read_bytes())
 
 
-def _make_closed_loop(laws_stamp: int):
-    """Closed-loop kernel with ``compute_command`` compiled in as a global.
+@njit(cache=True, inline="always")
+def _record_acc(rec_acc, k, xd, n):
+    """Row ``k`` of the generalized accelerations from ``dx/dt`` (``xd[n:2n]``)."""
+    for j in range(n):
+        rec_acc[k, j] = xd[n + j]
 
-    numba's cache does not notice when a called function in another file changes; the
-    closure holds the CRC of ``laws.py`` and numba hashes closure cells into its cache
-    key, so an edited law recompiles instead of running stale cached code.
-    """
+
+@njit(cache=True, inline="always")
+def _record_command(rec_cmd, k, mode, out_coef, out_force, nc):
+    """Row ``k`` of ``rec_cmd``: the command as the law gave it (the rig's /damper/command)."""
+    rec_cmd[k, 0] = mode
+    for i in range(nc):
+        rec_cmd[k, 1 + i] = out_coef[i]
+        rec_cmd[k, 1 + nc + i] = out_force[i]
+
+
+def _make_closed_loop(laws_stamp: int):
+    """Closed-loop kernel with ``compute_command`` compiled in as a global; the closure
+    holds the CRC of ``laws.py``, which numba hashes into the cache key (an edited law
+    recompiles instead of running stale cached code)."""
 
     def simulate_closed_loop(
         p, x0, road_z, road_v, dt, n_steps, law_id, gains, rec_x, rec_acc, rec_aux,
@@ -558,66 +550,40 @@ def _make_closed_loop(laws_stamp: int):
         """Closed-loop run with the numba control law evaluated inside the loop.
 
         For each step ``k``: measurements of state ``k`` with the actuator's output of
-        step ``k - 1`` (the sampling convention of the module docstring; they are row ``k``
-        of the records and what the sim node publishes as ``VehicleState`` ``k``), then
+        step ``k - 1`` (row ``k`` of the records, the sim node's ``VehicleState`` ``k``),
         ``mode = compute_command(law_id, gains, meas, dt, memory, out_coef, out_force)``
-        (the contract of ``controller_node.laws``), then the damper actuator
-        (``actuator.apply_actuator``: range, first-order lag), then one RK4 step with the
-        actuator's output held over the step. ``rec_cmd`` holds the law's command.
-
-        Parameters
-        ----------
-        road_z, road_v, rec_x, rec_acc, rec_aux
-            As in :func:`simulate_open_loop` (records of states 0 .. N).
-        law_id : int
-        gains : float64[:]
-        rec_cmd : float64[:, :]
-            Output per step: mode, then nc coefficients, then nc forces; shape (N, 1 + 2 nc).
-
-        Returns
-        -------
-        int
-            -1 on success, else the step index at which the state diverged.
+        (the contract of ``controller_node.laws``), the damper actuator
+        (``actuator.apply_actuator``: range, first-order lag), one RK4 step with the
+        actuator's output held over it. ``road_z, road_v, rec_x, rec_acc, rec_aux`` as in
+        ``open_loop.simulate_open_loop`` (records of states 0 .. N); ``rec_cmd`` (N, 1 + 2 nc)
+        holds the law's mode, coefficients and forces. Returns -1 on success, else the step
+        at which the state diverged.
         """
         if laws_stamp < 0:  # never (a CRC is >= 0); references the stamp so it is a closure cell
             return -2
-        nb = int(p[P_NB])
         nc = int(p[P_NC])
-        n = nb + nc
+        n = int(p[P_NB]) + nc
         n2 = 2 * n
-        k1 = np.zeros(n2)
-        k2 = np.zeros(n2)
-        k3 = np.zeros(n2)
-        k4 = np.zeros(n2)
-        xt = np.zeros(n2)
-        xd = np.zeros(n2)
-        meas = np.zeros((nc, N_MEAS))
-        body = np.zeros(9)
-        memory = np.zeros((nc, 4))
-        out_coef = np.zeros(nc)
-        out_force = np.zeros(nc)
+        w = np.zeros((6, n2))  # RK4 stages k1..k4, stage state, dx/dt of the records
+        k1, k2, k3, k4, xt, xd = w[0], w[1], w[2], w[3], w[4], w[5]
+        meas, body, memory = np.zeros((nc, N_MEAS)), np.zeros(9), np.zeros((nc, 4))
+        out_coef, out_force = np.zeros(nc), np.zeros(nc)
         cmd = np.zeros((2, nc))  # applied by the actuator: row 0 coefficients, row 1 forces
-        CC = cmd[0:1]
-        CF = cmd[1:2]
+        CC, CF = cmd[0:1], cmd[1:2]
         act = np.zeros((ACT_ROWS, nc))
         act[ACT_MODE, 0] = -1.0  # actuator.new_actuator_state
         mode = 0
-        x = np.empty(n2)
-        xn = np.empty(n2)
+        x, xn = np.empty(n2), np.empty(n2)
         for j in range(n2):
             x[j] = x0[j]
             rec_x[0, j] = x[j]
         for k in range(n_steps):
             _measure(p, x, road_z, road_v, k, 0, mode, CC, CF, 0, meas, body, rec_aux, k, xd)
-            for j in range(n):
-                rec_acc[k, j] = xd[n + j]
+            _record_acc(rec_acc, k, xd, n)
             mode = compute_command(law_id, gains, meas, dt, memory, out_coef, out_force)
             apply_actuator(p, nc, mode, out_coef, out_force, act, dt, cmd[0], cmd[1])
             _rk4(p, nc, n2, x, road_z, road_v, k, mode, CC, CF, 0, dt, xn, k1, k2, k3, k4, xt)
-            rec_cmd[k, 0] = mode
-            for i in range(nc):  # the command as the law gave it (the rig's /damper/command)
-                rec_cmd[k, 1 + i] = out_coef[i]
-                rec_cmd[k, 1 + nc + i] = out_force[i]
+            _record_command(rec_cmd, k, mode, out_coef, out_force, nc)
             if not state_ok(p, xn):
                 return k
             for j in range(n2):
@@ -625,8 +591,7 @@ def _make_closed_loop(laws_stamp: int):
                 rec_x[k + 1, j] = xn[j]
         kr, st = _last_state_road(road_z, n_steps)
         _measure(p, x, road_z, road_v, kr, st, mode, CC, CF, 0, meas, body, rec_aux, n_steps, xd)
-        for j in range(n):
-            rec_acc[n_steps, j] = xd[n + j]
+        _record_acc(rec_acc, n_steps, xd, n)
         return -1
 
     return njit(cache=True)(simulate_closed_loop)
