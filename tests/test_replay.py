@@ -47,7 +47,7 @@ def test_replay_publishes_every_recorded_state(tmp_path):
         # start the player once our subscription exists; --rate 0.5 paces it at half speed
         proc = subprocess.Popen(
             [sys.executable, "-m", "suspension_sim.cli", "replay", str(bag_path), "--rate", "0.5",
-             "--topics", "/vehicle/state", "--domain-id", "88"],
+             "--topics", "/vehicle/state", "--domain-id", "88", "--wait-subscribers", "1"],
             env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
         )  # fmt: skip
         deadline = time.monotonic() + 60
@@ -64,7 +64,7 @@ def test_replay_publishes_every_recorded_state(tmp_path):
         node.destroy_node()
         rclpy.try_shutdown(context=ctx)
     steps = [m.step for m in got]
-    # the player waits --delay for discovery: every state arrives, in order
+    # the player waits for our subscription to match: every state arrives, in order
     assert steps == list(range(recorded["sim_time_s"].size))
     k = steps[-1]
     assert got[-1].body_z_m[0] == recorded["body_z_m"][k]

@@ -22,6 +22,8 @@ import time
 from suspension_sim.cli import options as opt
 
 LATCHED = ("/road/info", "/road/segments")
+#: Longest wait of ``--wait-subscribers`` for its subscribers, s wall time.
+MATCH_TIMEOUT_S = 60.0
 
 
 def add_parser(sub):
@@ -42,6 +44,8 @@ def add_parser(sub):
         "subscribers are discovered (default 1 s)"
     )
     opt.option(p, "--delay", float, 1.0, "S", delay_help)
+    wait_help = f"first wait for N matched subscribers per topic (at most {MATCH_TIMEOUT_S:g} s)"
+    opt.option(p, "--wait-subscribers", int, 0, "N", wait_help)
     duration_help = "with --road-only: stop after S s wall time (default: until interrupted)"
     opt.add_duration(p, float, 0.0, duration_help)
     p.set_defaults(func=run)
@@ -53,6 +57,21 @@ def _msg_class(type_name: str):
     if not name:
         pkg, _, name = type_name.partition("/")
     return getattr(importlib.import_module(f"{pkg}.msg"), name)
+
+
+def _wait_subscribers(node, pubs: dict, n: int, stop: dict) -> None:
+    """Spin until each publisher has ``n`` matched subscriptions (``--wait-subscribers``)."""
+    import rclpy
+
+    deadline = time.monotonic() + MATCH_TIMEOUT_S
+    while not stop["now"] and any(p.get_subscription_count() < n for p in pubs.values()):
+        if time.monotonic() > deadline:
+            short = sorted(t for t, p in pubs.items() if p.get_subscription_count() < n)
+            raise ValueError(
+                f"--wait-subscribers: {n} is not reached on {', '.join(short)} "
+                f"within {MATCH_TIMEOUT_S:g} s"
+            )
+        rclpy.spin_once(node, timeout_sec=0.02)
 
 
 def _publishers(node, bag) -> dict:
@@ -117,6 +136,9 @@ def _replay_all(args, bag, pubs, stop) -> int:
 
 
 def run(args: argparse.Namespace) -> int:
+    n = args.wait_subscribers
+    if n < 0:
+        raise ValueError(f"--wait-subscribers: {n} is not allowed (must be >= 0)")
     if not (args.rate >= 0.0):
         raise ValueError(f"--rate: {args.rate!r} is not allowed (must be >= 0)")
     from suspension_sim.bag.reader import read_bag
@@ -141,6 +163,7 @@ def run(args: argparse.Namespace) -> int:
     signal.signal(signal.SIGTERM, _stop)
     signal.signal(signal.SIGINT, _stop)
     try:
+        _wait_subscribers(node, pubs, args.wait_subscribers, stop)
         start_at = time.monotonic() + max(0.0, args.delay)
         while time.monotonic() < start_at and not stop["now"]:
             rclpy.spin_once(node, timeout_sec=0.02)
