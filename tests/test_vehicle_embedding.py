@@ -103,3 +103,16 @@ def test_offline_bag_embeds_the_vehicle_file(tmp_path):
     assert config["vehicle"] == vehicle_to_dict(v)
     assert config["vehicle"]["corners"]["corner"]["spring"]["type"] == "piecewise"
     assert embedded_vehicle(config) == v
+
+
+@pytest.mark.parametrize("spec", ["verros2005", "semar-t"])
+def test_view_reads_the_vehicle_of_older_bags(spec):
+    """``ridelab view`` of an older bag finds its vehicle, not a fallback preset."""
+    from types import SimpleNamespace
+
+    from suspension_sim.cli.view import resolve_vehicle
+
+    v = load_vehicle(spec)
+    for form in (_dataclass_form(v), vehicle_to_dict(v)):
+        bag = SimpleNamespace(config={"vehicle": form}, topics={})
+        assert resolve_vehicle(bag, None) == _without_variants(v)

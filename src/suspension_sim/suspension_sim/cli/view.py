@@ -23,7 +23,8 @@ FALLBACK_PRESETS = {1: "verros2005", 2: "astra-half", 4: "semar-t"}
 
 def resolve_vehicle(bag, spec: str | None):
     """The run's vehicle: ``spec``, else the bag's configuration, else a preset by corners."""
-    from suspension_sim.model.vehicle_file import load_vehicle, vehicle_from_dict
+    from suspension_sim.bag.history import embedded_vehicle
+    from suspension_sim.model.vehicle_file import load_vehicle
 
     if spec:
         return load_vehicle(spec)
@@ -35,11 +36,8 @@ def resolve_vehicle(bag, spec: str | None):
                 return load_vehicle(value)
             except (ValueError, OSError):
                 continue
-        if isinstance(value, dict):
-            try:
-                return vehicle_from_dict(value)
-            except ValueError:
-                continue
+        if isinstance(value, dict) and (vehicle := embedded_vehicle({"vehicle": value})):
+            return vehicle
     states = bag.topics.get("/vehicle/state")
     n = int(states.messages[0].corner_count) if states and states.messages else 1
     name = FALLBACK_PRESETS.get(n, "verros2005")
