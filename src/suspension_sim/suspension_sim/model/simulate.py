@@ -205,14 +205,19 @@ class SimulationResult:
         return columns_from_fields(self.state_fields())
 
     def metrics(self) -> dict[str, float]:
-        """RMS body acceleration (CG heave), max |travel| and wheel-hop share per corner."""
-        v = self.vehicle
-        out = {"rms_body_acc_mps2": float(np.sqrt(np.mean(self.body("heave_acc") ** 2)))}
+        """RMS body acceleration (CG heave), max |travel| and wheel-hop share per corner, by
+        the metric names of ``score`` (``body_acc_rms_mps2``, ``travel_max_m``,
+        ``wheel_hop_share``) with the corner suffix."""
+        from suspension_sim.metrics.iso2631 import rms
+        from suspension_sim.metrics.vehicle_metrics import suspension_travel_stats
+        from suspension_sim.metrics.vehicle_metrics import wheel_hop_fraction as hop
+
+        out = {"body_acc_rms_mps2": rms(self.body("heave_acc"))}
         travel = self.corner(K.A_TRAVEL)
         contact = self.corner(K.A_CONTACT)
-        for i, suf in enumerate(v.corner_suffixes):
-            out["max_abs_travel_m" + suf] = float(np.max(np.abs(travel[:, i])))
-            out["wheel_hop_share" + suf] = float(1.0 - np.mean(contact[:, i]))
+        for i, suf in enumerate(self.vehicle.corner_suffixes):
+            out["travel_max_m" + suf] = suspension_travel_stats(travel[:, i])["max_abs_m"]
+            out["wheel_hop_share" + suf] = hop(contact=contact[:, i])
         return out
 
     def summary(self) -> str:
@@ -224,7 +229,7 @@ class SimulationResult:
             for n, f in zip(names, v.static.tyre_force_n, strict=True)
         )
         travel = ", ".join(
-            f"{n + ' ' if n else ''}{m['max_abs_travel_m' + s] * 1e3:.1f} mm"
+            f"{n + ' ' if n else ''}{m['travel_max_m' + s] * 1e3:.1f} mm"
             for n, s in zip(names, v.corner_suffixes, strict=True)
         )
         hop = ", ".join(
@@ -237,7 +242,7 @@ class SimulationResult:
                 f"speed {self.speed_mps:g} m/s; "
                 f"{self.n_steps} steps of {self.dt_s * 1e3:g} ms; controller: {self.controller}",
                 f"static tyre force: {st}",
-                f"RMS body acceleration: {m['rms_body_acc_mps2']:.4f} m/s^2",
+                f"RMS body acceleration: {m['body_acc_rms_mps2']:.4f} m/s^2",
                 f"max |travel|: {travel}",
                 f"wheel-hop share (steps without contact): {hop}",
             ]
