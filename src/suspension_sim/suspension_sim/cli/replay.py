@@ -45,7 +45,7 @@ def add_parser(sub):
     )
     opt.option(p, "--delay", float, 1.0, "S", delay_help)
     wait_help = f"first wait for N matched subscribers per topic (at most {MATCH_TIMEOUT_S:g} s)"
-    opt.option(p, "--wait-subscribers", int, 0, "N", wait_help)
+    opt.option(p, "--wait-subscribers", "wait_subscribers", 0, "N", wait_help)
     duration_help = "with --road-only: stop after S s wall time (default: until interrupted)"
     opt.add_duration(p, float, 0.0, duration_help)
     p.set_defaults(func=run)
@@ -109,7 +109,7 @@ def _latch_road(args, node, bag, pubs, stop) -> int:
 
 def _replay_all(args, bag, pubs, stop) -> int:
     """Every recorded message in log-time order at the recorded pace scaled by ``--rate``."""
-    from rclpy.duration import Duration
+    from ridelab_ros.graph import wait_acknowledged
 
     events = sorted(
         (int(t), name, raw)
@@ -129,16 +129,12 @@ def _replay_all(args, bag, pubs, stop) -> int:
                 time.sleep(delay)
         pubs[name].publish(bytes(raw))
     # reliable delivery of the last messages before the publishers go away
-    for pub in pubs.values():
-        pub.wait_for_all_acked(Duration(seconds=5.0))
+    wait_acknowledged(pubs.values(), 5.0 * len(pubs))
     print(f"ridelab replay: {len(events)} messages of {args.bag}", file=sys.stderr)
     return 0
 
 
 def run(args: argparse.Namespace) -> int:
-    n = args.wait_subscribers
-    if n < 0:
-        raise ValueError(f"--wait-subscribers: {n} is not allowed (must be >= 0)")
     if not (args.rate >= 0.0):
         raise ValueError(f"--rate: {args.rate!r} is not allowed (must be >= 0)")
     from suspension_sim.bag.reader import read_bag
