@@ -177,6 +177,9 @@ def _make_open_loop(nc, n2):
         )
         return -1
 
+    # one name per model, as kernel_batch.run_chunk: same-named closures compiled in
+    # different processes can share a machine-code symbol once loaded from the cache
+    open_loop.__name__ = open_loop.__qualname__ = f"open_loop_nc{nc}"
     return njit(cache=True)(open_loop)
 
 
