@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from suspension_sim.model.channels import DISTANCE, TIME, corner_suffix
+from suspension_sim.model.channels import DISTANCE, TIME, body_acc_channel, corner_suffix
 
 if TYPE_CHECKING:
     from suspension_sim.model.vehicle import Vehicle
@@ -480,7 +480,7 @@ def corner_results(res: Mapping[str, Any]) -> dict[str, dict]:
 
 def body_acceleration(rec: RunRecord) -> tuple[np.ndarray, str]:
     """The body acceleration the comfort metrics use (m/s^2) and its description."""
-    cols = rec.columns
-    if "body_az_mps2" in cols:
-        return cols["body_az_mps2"], "body acceleration body_az_mps2"
-    return cols["heave_acc_mps2"], "body heave acceleration at the centre of mass"
+    name = body_acc_channel(rec.columns)
+    if name == "body_az_mps2":
+        return rec.columns[name], "body acceleration body_az_mps2"
+    return rec.columns[name], "body heave acceleration at the centre of mass"
