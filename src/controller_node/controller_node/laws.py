@@ -16,16 +16,8 @@ Conventions (see ``docs/control.md``)
   the force on the body is ``-f``. A semi-active damper can realise a demanded ``f`` only when
   ``f * v_rel > 0`` (it can only dissipate).
 
-Measurement layout
-------------------
-``meas`` has shape ``(n_corners, N_MEAS)``; its columns are the per-corner fields of
-``suspension_interfaces/msg/VehicleState`` (``MEAS_FIELDS`` gives the field names in column order).
-
-Gains layout
-------------
-Every semi-active law keeps ``c_min`` at ``gains[G_C_MIN]`` and ``c_max`` at ``gains[G_C_MAX]``
-(N s/m); the law's own gains follow. ``N_GAINS[law_id]`` is the length a law needs; the named
-index constants below give every position. The ideal sky-hook (mode 2) has no damper range.
+The layouts (modes, law ids, measurement columns, memory, gains) are in
+:mod:`controller_node.law_layout`; this module re-exports them.
 """
 
 from __future__ import annotations
@@ -34,85 +26,58 @@ import math
 
 from numba import njit
 
-# --- command modes (same values as DamperCommand.MODE_*) ---------------------------------------
-MODE_PASSIVE = 0
-MODE_COEFFICIENT = 1
-MODE_FORCE = 2
-
-# --- law ids ------------------------------------------------------------------------------------
-PASSIVE = 0
-SKYHOOK_IDEAL = 1
-SKYHOOK_DUAL = 2
-SKYHOOK_ONOFF = 3
-SKYHOOK_CONTINUOUS = 4
-GROUNDHOOK = 5
-HYBRID = 6
-ADD = 7
-SH_ADD = 8
-PID = 9
-N_LAWS = 10
-
-# --- measurement columns (VehicleState per-corner fields) --------------------------------------
-BODY_Z = 0  # body displacement above the corner, m
-BODY_VZ = 1  # body velocity, m/s
-BODY_AZ = 2  # body acceleration, m/s^2
-WHEEL_Z = 3  # wheel displacement, m
-WHEEL_VZ = 4  # wheel velocity, m/s
-TRAVEL = 5  # suspension travel body - wheel, m (negative in compression)
-TRAVEL_RATE = 6  # its rate, m/s
-ROAD_Z = 7  # road height under the wheel, m
-ROAD_VZ = 8  # rate of the road height under the wheel, m/s
-N_MEAS = 9
-#: VehicleState field for every measurement column, in column order.
-MEAS_FIELDS = (
-    "body_z_m",
-    "body_vz_mps",
-    "body_az_mps2",
-    "wheel_z_m",
-    "wheel_vz_mps",
-    "travel_m",
-    "travel_rate_mps",
-    "road_z_m",
-    "road_vz_mps",
-)
-
-# --- memory (law state) -------------------------------------------------------------------------
-N_MEMORY = 4
-PID_MEM_INTEGRAL = 0  # integral of the error, m s (displacement) or m (velocity)
-PID_MEM_DEMAND = 1  # last demanded body force, N (diagnostic)
-PID_MEM_SATURATED = 2  # 1.0 when the last demand could not be realised, else 0.0
-
-# --- gains ------------------------------------------------------------------------------------
-G_C_MIN = 0  # lowest coefficient the law commands, N s/m
-G_C_MAX = 1  # highest coefficient the law commands, N s/m
-# skyhook-ideal (mode 2, no damper range)
-IDEAL_CSKY = 0  # sky-hook coefficient, N s/m
-IDEAL_C2 = 1  # passive suspension coefficient, N s/m
-IDEAL_CG = 2  # ground-hook coefficient (wheel relative to road), N s/m
-# skyhook-dual: c21 and c22 take the places of c_min and c_max
-DUAL_C21 = 0
-DUAL_C22 = 1
-DUAL_CSKY = 2
-DUAL_C2 = 3
-DUAL_CG = 4
-# skyhook-continuous
-SKY_CSKY = 2
-# hybrid
-HYBRID_ALPHA = 2  # sky-hook share, 0..1
-HYBRID_CSKY = 3
-HYBRID_CG = 4  # ground-hook coefficient (absolute wheel velocity), N s/m
-# sh-add
-SHADD_ALPHA_RADPS = 2  # SH / ADD cross-over frequency, rad/s
-# pid
-PID_KP = 2
-PID_KI = 3
-PID_KD = 4
-PID_SIGNAL = 5  # PID_SIGNAL_DISPLACEMENT or PID_SIGNAL_VELOCITY
-PID_SIGNAL_DISPLACEMENT = 0
-PID_SIGNAL_VELOCITY = 1
-
-#: Length of the gains array of every law, indexed by law id.
-N_GAINS = (0, 3, 5, 2, 3, 2, 5, 2, 3, 6)
+# the laws read the layout as globals; ``laws.X`` stays valid for every name of it
+from controller_node.law_layout import ADD as ADD
+from controller_node.law_layout import BODY_AZ as BODY_AZ
+from controller_node.law_layout import BODY_VZ as BODY_VZ
+from controller_node.law_layout import BODY_Z as BODY_Z
+from controller_node.law_layout import DUAL_C2 as DUAL_C2
+from controller_node.law_layout import DUAL_C21 as DUAL_C21
+from controller_node.law_layout import DUAL_C22 as DUAL_C22
+from controller_node.law_layout import DUAL_CG as DUAL_CG
+from controller_node.law_layout import DUAL_CSKY as DUAL_CSKY
+from controller_node.law_layout import G_C_MAX as G_C_MAX
+from controller_node.law_layout import G_C_MIN as G_C_MIN
+from controller_node.law_layout import GROUNDHOOK as GROUNDHOOK
+from controller_node.law_layout import HYBRID as HYBRID
+from controller_node.law_layout import HYBRID_ALPHA as HYBRID_ALPHA
+from controller_node.law_layout import HYBRID_CG as HYBRID_CG
+from controller_node.law_layout import HYBRID_CSKY as HYBRID_CSKY
+from controller_node.law_layout import IDEAL_C2 as IDEAL_C2
+from controller_node.law_layout import IDEAL_CG as IDEAL_CG
+from controller_node.law_layout import IDEAL_CSKY as IDEAL_CSKY
+from controller_node.law_layout import MEAS_FIELDS as MEAS_FIELDS
+from controller_node.law_layout import MODE_COEFFICIENT as MODE_COEFFICIENT
+from controller_node.law_layout import MODE_FORCE as MODE_FORCE
+from controller_node.law_layout import MODE_PASSIVE as MODE_PASSIVE
+from controller_node.law_layout import N_GAINS as N_GAINS
+from controller_node.law_layout import N_LAWS as N_LAWS
+from controller_node.law_layout import N_MEAS as N_MEAS
+from controller_node.law_layout import N_MEMORY as N_MEMORY
+from controller_node.law_layout import PASSIVE as PASSIVE
+from controller_node.law_layout import PID as PID
+from controller_node.law_layout import PID_KD as PID_KD
+from controller_node.law_layout import PID_KI as PID_KI
+from controller_node.law_layout import PID_KP as PID_KP
+from controller_node.law_layout import PID_MEM_DEMAND as PID_MEM_DEMAND
+from controller_node.law_layout import PID_MEM_INTEGRAL as PID_MEM_INTEGRAL
+from controller_node.law_layout import PID_MEM_SATURATED as PID_MEM_SATURATED
+from controller_node.law_layout import PID_SIGNAL as PID_SIGNAL
+from controller_node.law_layout import PID_SIGNAL_DISPLACEMENT as PID_SIGNAL_DISPLACEMENT
+from controller_node.law_layout import PID_SIGNAL_VELOCITY as PID_SIGNAL_VELOCITY
+from controller_node.law_layout import ROAD_VZ as ROAD_VZ
+from controller_node.law_layout import ROAD_Z as ROAD_Z
+from controller_node.law_layout import SH_ADD as SH_ADD
+from controller_node.law_layout import SHADD_ALPHA_RADPS as SHADD_ALPHA_RADPS
+from controller_node.law_layout import SKY_CSKY as SKY_CSKY
+from controller_node.law_layout import SKYHOOK_CONTINUOUS as SKYHOOK_CONTINUOUS
+from controller_node.law_layout import SKYHOOK_DUAL as SKYHOOK_DUAL
+from controller_node.law_layout import SKYHOOK_IDEAL as SKYHOOK_IDEAL
+from controller_node.law_layout import SKYHOOK_ONOFF as SKYHOOK_ONOFF
+from controller_node.law_layout import TRAVEL as TRAVEL
+from controller_node.law_layout import TRAVEL_RATE as TRAVEL_RATE
+from controller_node.law_layout import WHEEL_VZ as WHEEL_VZ
+from controller_node.law_layout import WHEEL_Z as WHEEL_Z
 
 
 @njit(cache=True)

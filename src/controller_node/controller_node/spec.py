@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import laws as L
+from . import law_layout as L
 
 #: Keys of the ``defaults`` mapping that laws read, with meaning and unit. All are per corner
 #: (for a half or full car: the sprung mass carried by one corner, that corner's spring, ...).

@@ -40,10 +40,8 @@ import numpy as np
 from numba import njit
 
 from suspension_sim.control.faults import FaultSchedule
+from suspension_sim.control.modes import COMMAND_MODES, parse_accepted_modes  # noqa: F401
 from suspension_sim.model.actuator import apply_actuator
-
-#: Command modes of ``DamperCommand`` by name (``accepted_modes`` of the sim node).
-COMMAND_MODES = {"passive": 0, "coefficient": 1, "force": 2}
 
 # validation results (validate_code)
 V_OK = 0
@@ -86,29 +84,6 @@ EV_RECOVERED = 2  # applied, and the fail-safe released
 EV_REJECTED = 3
 EV_MISSING = 4
 EV_WATCHDOG = 5
-
-
-def parse_accepted_modes(text: str) -> frozenset[int]:
-    """Mode numbers of a comma-separated list of mode names (``passive,coefficient``).
-
-    Raises
-    ------
-    ValueError
-        Naming an unknown mode and the allowed ones.
-    """
-    modes = set()
-    for name in (t.strip() for t in text.split(",")):
-        if not name:
-            continue
-        if name not in COMMAND_MODES:
-            raise ValueError(
-                f"accepted_modes: {name!r} is not allowed (must be among "
-                f"{', '.join(COMMAND_MODES)})"
-            )
-        modes.add(COMMAND_MODES[name])
-    if not modes:
-        raise ValueError("accepted_modes: empty (name at least one of passive,coefficient,force)")
-    return frozenset(modes)
 
 
 def accepted_mask(accepted: frozenset) -> int:

@@ -178,8 +178,6 @@ def hil_node_parameters(args, dt_s: float) -> dict[str, Any]:
     ValueError
         Naming the option, the value and what is allowed.
     """
-    from suspension_sim.model.sensors import SensorModel, parse_sensor_spec
-
     g = lambda name, default: getattr(args, name, default)  # noqa: E731
     mode = g("mode", "lockstep")
     watchdog = float(g("watchdog_timeout", 0.0))
@@ -198,7 +196,7 @@ def hil_node_parameters(args, dt_s: float) -> dict[str, Any]:
     check("command_jitter_s", jitter_ms, "--fault-jitter-ms", scale=1e-3, unit="ms")
     check("drop_probability", drop, "--fault-drop")
     check("fault_seed", fseed, "--fault-seed")
-    from suspension_sim.control.gate import parse_accepted_modes
+    from suspension_sim.control.modes import parse_accepted_modes
 
     accepted = str(g("accepted_modes", "passive,coefficient,force"))
     parse_accepted_modes(accepted)
@@ -221,6 +219,8 @@ def hil_node_parameters(args, dt_s: float) -> dict[str, Any]:
     config: dict[str, Any] = dict(sim)
     controller: dict[str, Any] = {}
     if sensors is not None:
+        from suspension_sim.model.sensors import SensorModel, parse_sensor_spec  # numba
+
         spec = "" if sensors == "default" else sensors
         cfg = parse_sensor_spec(spec)
         model = SensorModel(cfg, 1, dt_s)  # validates the rate against dt
