@@ -23,6 +23,10 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import signal
 
+from suspension_sim.metrics.record import MIN_DURATION_S as MIN_DURATION_S
+from suspension_sim.metrics.record import check_weighting_duration
+from suspension_sim.metrics.record import sampling_rate as sampling_rate
+
 #: Internal filtering rate, Hz.  At 8 kHz the bilinear warping at 80 Hz is 0.03 %.
 INTERNAL_RATE_HZ = 8000.0
 #: High-rate samples filtered per block in :func:`apply_weighting`.
@@ -47,10 +51,6 @@ VDV_RATIO_LIMIT = 1.75
 RECOMMENDED_DURATION_1HZ_S = 108.0
 RECOMMENDED_DURATION_05HZ_S = 227.0
 
-#: Shortest record the weighting accepts, s: one period of the lowest frequency of the
-#: standard's range (0.5 Hz); below it the 0.4 Hz band-limiting high pass has not settled
-#: and no r.m.s. over the range is defined.
-MIN_DURATION_S = 2.0
 
 #: Axis multiplying factors (ISO 2631-1:1997, 7.2.3 health and 8.2.2 comfort, seated person,
 #: seat surface; rotational factors for comfort in m/rad).
@@ -189,28 +189,6 @@ def _interpolation_fir(factor: int) -> np.ndarray:
     return factor * signal.firwin(numtaps, 1.0 / factor, window=("kaiser", 10.0))
 
 
-def sampling_rate(t_s) -> float:
-    """Sampling rate of a uniformly sampled time vector, Hz (raises ``ValueError`` if not)."""
-    t = np.asarray(t_s, dtype=float)
-    if t.ndim != 1 or t.size < 2:
-        raise ValueError(f"t: needs at least 2 samples, got shape {t.shape}")
-    dt = np.diff(t)
-    if not np.all(np.isfinite(t)):
-        raise ValueError("t: contains NaN or inf")
-    if np.any(dt <= 0):
-        i = int(np.argmax(dt <= 0))
-        raise ValueError(
-            f"t: must increase strictly; t[{i + 1}] = {t[i + 1]!r} follows t[{i}] = {t[i]!r}"
-        )
-    mean_dt = (t[-1] - t[0]) / (t.size - 1)
-    if np.max(np.abs(dt - mean_dt)) > 1e-3 * mean_dt:
-        raise ValueError(
-            f"t: sampling is not uniform (dt from {dt.min()!r} to {dt.max()!r} s); "
-            "resample to a constant step first"
-        )
-    return 1.0 / mean_dt
-
-
 def apply_weighting(a, fs_hz: float, name: str = "k") -> np.ndarray:
     """Frequency-weighted acceleration ``a_w(t)`` (ISO 2631-1:1997, 6.4).
 
@@ -242,13 +220,7 @@ def apply_weighting(a, fs_hz: float, name: str = "k") -> np.ndarray:
         raise ValueError(f"a: must be 1-D, got shape {x.shape}")
     if not np.all(np.isfinite(x)):
         raise ValueError("a: contains NaN or inf")
-    duration = x.size / fs_hz
-    if duration < MIN_DURATION_S:
-        raise ValueError(
-            f"record of {x.size} samples ({duration:.3g} s at {fs_hz:.6g} Hz) is too short for "
-            f"the frequency weighting: at least {MIN_DURATION_S:g} s "
-            f"({math.ceil(MIN_DURATION_S * fs_hz)} samples) are needed"
-        )
+    check_weighting_duration(x.size, fs_hz)
     factor = _oversampling_factor(fs_hz)
     sos = weighting_sos(name, fs_hz * factor)
     if factor == 1:

@@ -31,12 +31,16 @@ def short_gains(spec: str) -> str:
 def bag_scores(path: str | Path) -> tuple[dict, dict]:
     """Score ``/vehicle/state`` of a bag; returns (scores, rig status summary)."""
     from suspension_sim.bag.reader import read_bag
-    from suspension_sim.metrics.score import score_time_history
+    from suspension_sim.metrics.record import check_weighting_duration, sampling_rate
 
     bag = read_bag(path, topics=["/vehicle/state", "/rig/status"])
     cols = bag.columns
     if not cols:
         raise ValueError(f"bag {str(path)!r}: no /vehicle/state messages to score")
+    t = cols["sim_time_s"]
+    check_weighting_duration(t.size, sampling_rate(t))  # before scipy is imported for nothing
+    from suspension_sim.metrics.score import score_time_history
+
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         scores = score_time_history(cols)
@@ -54,7 +58,6 @@ def bag_scores(path: str | Path) -> tuple[dict, dict]:
             "latency_p50_s": float(last.latency_p50_s),
             "latency_p99_s": float(last.latency_p99_s),
         }
-    t = cols["sim_time_s"]
     status["states"] = int(t.size)
     status["duration_s"] = float(t[-1] - t[0]) if t.size else 0.0
     return scores, status
