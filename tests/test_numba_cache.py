@@ -33,3 +33,41 @@ def test_numba_uses_it_in_this_process_and_in_child_processes():
     code = "import suspension_sim, numba.core.config as c; print(c.CACHE_DIR)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert os.path.basename(out.stdout.strip()) == want
+
+
+def test_the_key_is_remembered_until_a_source_or_its_directory_changes(tmp_path):
+    root, parent = tmp_path / "pkg", tmp_path / "cache"
+    (root / "model").mkdir(parents=True)
+    parent.mkdir()
+    a = root / "model" / "kernels.py"
+    a.write_text("N = 1  # njit\n")
+    calls = []
+
+    def sources():
+        calls.append(1)
+        return sorted(root.rglob("*.py"))
+
+    k1 = nc.cached_source_key(parent, root, sources)
+    assert k1 == nc.source_key([a]) and len(calls) == 1
+    assert nc.cached_source_key(parent, root, sources) == k1 and len(calls) == 1  # read back
+    a.write_text("N = 22  # njit\n")  # another size: seen however coarse the clock
+    k2 = nc.cached_source_key(parent, root, sources)
+    assert k2 == nc.source_key([a]) != k1 and len(calls) == 2
+    b = root / "model" / "new.py"  # a new file: its directory changes
+    b.write_text("M = 1\n")
+    assert nc.cached_source_key(parent, root, sources) == nc.source_key([a, b])
+    (parent / "source-key.json").write_text("{not json")
+    assert nc.cached_source_key(parent, root, sources) == nc.source_key([a, b])
+
+
+def test_a_node_of_ridelab_run_takes_the_directory_it_is_given():
+    env = dict(os.environ, NUMBA_CACHE_DIR="/nonexistent/numba-x",
+               RIDELAB_NUMBA_CACHE_KEYED="/nonexistent/numba-x")  # fmt: skip
+    code = "import suspension_sim, os; print(os.environ['NUMBA_CACHE_DIR'])"
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                         check=True)  # fmt: skip
+    assert out.stdout.strip() == "/nonexistent/numba-x"  # not recomputed
+    env["RIDELAB_NUMBA_CACHE_KEYED"] = "/elsewhere"  # not the one it was given: recomputed
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                         check=True)  # fmt: skip
+    assert os.path.basename(out.stdout.strip()) == os.path.basename(config.CACHE_DIR)

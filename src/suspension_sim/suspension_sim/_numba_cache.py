@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import ast
 import hashlib
+import json
 import os
 import shutil
 import sys
@@ -140,6 +141,43 @@ def _prune(parent: Path, current: Path) -> None:
         shutil.rmtree(d, ignore_errors=True)
 
 
+def _stamp(paths: list[Path]) -> dict[str, list[int]]:
+    """Modification time (ns) and size of each of ``paths``."""
+    out = {}
+    for p in paths:
+        st = p.stat()
+        out[str(p)] = [st.st_mtime_ns, st.st_size]
+    return out
+
+
+def cached_source_key(parent: Path, root: Path | None = None, sources=None) -> str:
+    """:func:`source_key` of :func:`numba_sources`, remembered in ``parent/source-key.json``
+    with the modification time and size of every source and of the directories they are
+    found in: while none has changed, a process reads the key back (some 50 ``stat`` calls)
+    instead of parsing and hashing the sources (0.2 s of CPU in every process). ``root`` and
+    ``sources`` (default: this package and :func:`numba_sources`) are for tests."""
+    here = Path(__file__).resolve().parent if root is None else root
+    dirs = [here, *sorted(d for d in here.iterdir() if d.is_dir())]
+    memo = parent / "source-key.json"
+    try:
+        data = json.loads(memo.read_text())
+        files = [Path(f) for f in data["files"]]
+        if data["dirs"] == _stamp(dirs) and data["files"] == _stamp(files):
+            return str(data["key"])
+    except (OSError, ValueError, KeyError, TypeError):
+        pass  # none yet, unreadable, or a source has changed: compute it
+    files = (sources or numba_sources)()
+    data = {"dirs": _stamp(dirs), "files": _stamp(files)}  # before hashing: an edit meanwhile shows
+    data["key"] = source_key(files)
+    tmp = memo.with_name(f"{memo.name}.{os.getpid()}.tmp")
+    try:
+        tmp.write_text(json.dumps(data))
+        os.replace(tmp, memo)  # whole or not at all, for a process reading it meanwhile
+    except OSError:
+        tmp.unlink(missing_ok=True)
+    return str(data["key"])
+
+
 def use_source_keyed_cache() -> Path | None:
     """Point ``numba.config.CACHE_DIR`` at ``<parent>/numba-<source key>``; return it.
 
@@ -148,7 +186,7 @@ def use_source_keyed_cache() -> Path | None:
     """
     try:
         parent = _writable_parent()
-        target = parent / f"numba-{source_key(numba_sources())}"
+        target = parent / f"numba-{cached_source_key(parent)}"
         target.mkdir(exist_ok=True)
         os.utime(target)
         _prune(parent, target)
