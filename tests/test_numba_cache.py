@@ -36,7 +36,8 @@ def test_numba_uses_it_in_this_process_and_in_child_processes():
 
 
 def test_the_key_is_remembered_until_a_source_or_its_directory_changes(tmp_path):
-    root, parent = tmp_path / "pkg", tmp_path / "cache"
+    root = tmp_path / "pkg"
+    parent = root / "__pycache__"  # as in use: the memo is written inside the package
     (root / "model").mkdir(parents=True)
     parent.mkdir()
     a = root / "model" / "kernels.py"
@@ -50,6 +51,7 @@ def test_the_key_is_remembered_until_a_source_or_its_directory_changes(tmp_path)
     k1 = nc.cached_source_key(parent, root, sources)
     assert k1 == nc.source_key([a]) and len(calls) == 1
     assert nc.cached_source_key(parent, root, sources) == k1 and len(calls) == 1  # read back
+    assert nc.cached_source_key(parent, root, sources) == k1 and len(calls) == 1  # and again
     a.write_text("N = 22  # njit\n")  # another size: seen however coarse the clock
     k2 = nc.cached_source_key(parent, root, sources)
     assert k2 == nc.source_key([a]) != k1 and len(calls) == 2

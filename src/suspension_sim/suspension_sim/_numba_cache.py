@@ -157,7 +157,8 @@ def cached_source_key(parent: Path, root: Path | None = None, sources=None) -> s
     instead of parsing and hashing the sources (0.2 s of CPU in every process). ``root`` and
     ``sources`` (default: this package and :func:`numba_sources`) are for tests."""
     here = Path(__file__).resolve().parent if root is None else root
-    dirs = [here, *sorted(d for d in here.iterdir() if d.is_dir())]
+    # (not __pycache__, where the memo and numba's cache are written)
+    dirs = [here, *sorted(d for d in here.iterdir() if d.is_dir() and d.name != "__pycache__")]
     memo = parent / "source-key.json"
     try:
         data = json.loads(memo.read_text())
