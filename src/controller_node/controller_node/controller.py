@@ -375,6 +375,25 @@ def _spin(node: ControllerNode, stop) -> None:
         executor.shutdown()
 
 
+def preload() -> None:
+    """A warm start's work before the parameters come (:mod:`ridelab_ros.warm`): numba's
+    cached per-state function, loaded by the node's own warm-up run on a spare wire (the
+    compiled code is one for every law: the law is a run-time argument)."""
+    from types import SimpleNamespace
+
+    from .spec import parse_controller_spec
+
+    law = parse_controller_spec("passive", FALLBACK_DEFAULTS)
+    spare = SimpleNamespace(
+        _spec=law.spec(), _law_id=int(law.law_id), _use_sensors=False,
+        _gains=np.ascontiguousarray(law.gains, dtype=np.float64),
+        _meas=np.zeros((MAX_CORNERS, laws.N_MEAS)), _memory=np.zeros((MAX_CORNERS, laws.N_MEMORY)),
+        _coef=np.zeros(MAX_CORNERS), _force=np.zeros(MAX_CORNERS),
+    )  # fmt: skip
+    ControllerNode._init_wire(spare)
+    ControllerNode._warm_up(spare)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of ``controller_node controller``; returns the exit status.
 
@@ -387,7 +406,7 @@ def main(argv: list[str] | None = None) -> int:
     stop = stop_on_signals()  # also ends the wait for /vehicle/info
     return run_node(
         "controller", lambda: ControllerNode(stop=stop), _spin, argv=argv, stop=stop,
-        fast_exit=True,
+        fast_exit=True, preload=preload,
     )  # fmt: skip
 
 

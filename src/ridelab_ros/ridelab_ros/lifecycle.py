@@ -63,6 +63,7 @@ def run_node(
     bad_input: tuple[type[BaseException], ...] = (ValueError,),
     stop: threading.Event | None = None,
     fast_exit: bool = False,
+    preload: Callable[[], None] | None = None,
 ) -> int:
     """Run one node process; returns its exit code.
 
@@ -84,6 +85,11 @@ def run_node(
     fast_exit : bool
         End the process with :func:`exit_now` once rclpy is shut down, when the environment
         asks for it (:func:`fast_exit_wanted`): for a node whose files are closed by then.
+    preload : callable, optional
+        In a warm start (:mod:`ridelab_ros.warm`), what to load before the start message
+        comes (imports, numba's cached kernels).
+
+    The node pins itself to the CPUs of :data:`ridelab_ros.realtime.CPUS_VAR` once built.
     """
     stop = stop if stop is not None else stop_on_signals()
     import rclpy
@@ -91,6 +97,10 @@ def run_node(
     from rclpy.executors import ExternalShutdownException
     from rclpy.signals import SignalHandlerOptions
 
+    from ridelab_ros.realtime import pin_to_cpus
+    from ridelab_ros.warm import await_start
+
+    argv = await_start(argv, preload)
     rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
     try:
         node = build()
@@ -98,6 +108,7 @@ def run_node(
         print(f"{name}: error: {exc}", file=sys.stderr)
         rclpy.try_shutdown()
         return EXIT_BAD_PARAMETER
+    pin_to_cpus()
     code: int | None = 0
     try:
         code = loop(node, stop)

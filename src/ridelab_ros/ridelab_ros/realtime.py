@@ -51,3 +51,28 @@ def set_rt_priority(priority: int, logger) -> None:
             f"parameter rt_priority: SCHED_FIFO {priority} not allowed ({exc}); "
             "the loop runs with normal scheduling"
         )
+
+
+#: The CPUs a node pins itself to once it is built (``"0"``, ``"0,1"``; set by ``ridelab
+#: run``, which places the nodes: ``suspension_sim.rig.launcher.split_cpus``).
+CPUS_VAR = "RIDELAB_CPUS"
+
+
+def pin_to_cpus(cpus: str | None = None) -> frozenset[int]:
+    """Every thread of this process (the DDS threads included) on ``cpus`` (default: the
+    :data:`CPUS_VAR` of the environment; empty or unset: left alone); returns the set.
+
+    A node pins itself once it is built rather than from its start: its start-up (imports,
+    numba's cache) then runs on any free CPU, while its loop keeps the placement that
+    docs/rig.md measures (``sched_setaffinity(2)``; threads started later inherit it).
+    """
+    text = os.environ.get(CPUS_VAR, "") if cpus is None else cpus
+    chosen = frozenset(int(c) for c in text.split(",") if c.strip())
+    if not chosen:
+        return chosen
+    for tid in os.listdir("/proc/self/task"):
+        try:
+            os.sched_setaffinity(int(tid), chosen)
+        except OSError:  # the thread has ended meanwhile
+            continue
+    return chosen

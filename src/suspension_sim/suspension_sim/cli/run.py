@@ -107,27 +107,24 @@ def _add_hil_arguments(g) -> None:
 
 
 def _software_versions() -> dict[str, str]:
+    """Versions of the software that computes a run, from the installed distributions'
+    metadata (importing numba and scipy to ask them would cost the CLI 0.3 s of CPU)."""
     import platform
-
-    import numba
-    import numpy
-    import scipy
+    from importlib.metadata import PackageNotFoundError, version
 
     import suspension_sim
 
-    versions = {
-        "ridelab": suspension_sim.__version__,
-        "python": platform.python_version(),
-        "numpy": numpy.__version__,
-        "numba": numba.__version__,
-        "scipy": scipy.__version__,
-    }
-    try:
-        from importlib.metadata import version
-
-        versions["rclpy"] = version("ros-rclpy")
-    except Exception:  # noqa: BLE001 - a version string is nice to have, not required
-        pass
+    versions = {"ridelab": suspension_sim.__version__, "python": platform.python_version()}
+    for key, dist in (
+        ("numpy", "numpy"),
+        ("numba", "numba"),
+        ("scipy", "scipy"),
+        ("rclpy", "ros-rclpy"),
+    ):
+        try:
+            versions[key] = version(dist)
+        except PackageNotFoundError:  # a version string is nice to have, not required
+            continue
     return versions
 
 
@@ -408,6 +405,8 @@ def _run_nodes(group, nodes, sim_node, args, plan, critical_cpus, stopped=lambda
         group.procs.append(controller)
         stopped()
     sim = group.start(sim_node)
+    if group.warm is not None:
+        group.warm.close()  # what it still holds, no node of this run needs
     stopped()
     supervisor = None
     if controller is not None:
@@ -488,16 +487,36 @@ def _preload_summary(started: Path) -> None:
     threading.Thread(target=load, name="preload-summary", daemon=True).start()
 
 
+def _warm_nodes(args: argparse.Namespace) -> list[tuple[str, str, int]]:
+    """The ``(package, executable, nice)`` of the nodes a run of ``args`` most likely has,
+    the sim node first: started before the plan (:mod:`suspension_sim.rig.warm_pool`)."""
+    nodes = [
+        ("suspension_sim", "sim_node", 0),
+        ("suspension_sim", "recorder", BACKGROUND_NICE),
+        ("road_publisher", "road_node", BACKGROUND_NICE),
+    ]
+    if args.mode != "free" and not args.controller_command:
+        nodes.append(("controller_node", "controller", 0))
+    return nodes
+
+
 def run(args: argparse.Namespace) -> int:
+    from suspension_sim.rig.launcher import clean_shared_memory
+    from suspension_sim.rig.warm_pool import WarmPool
+
+    cleaner = clean_shared_memory()  # runs while the plan is made; awaited before any node
+    with WarmPool(_warm_nodes(args)) as warm:  # the nodes load while the plan is made
+        return _run(args, cleaner, warm)
+
+
+def _run(args: argparse.Namespace, cleaner, warm) -> int:
     from suspension_sim.rig.launcher import (
         LaunchError,
         ProcessGroup,
-        clean_shared_memory,
         node_environment,
         reserve_domain_id,
     )
 
-    cleaner = clean_shared_memory()  # runs while the plan is made; awaited before any node
     try:
         plan = build_plan(args)
     except BaseException:
@@ -546,8 +565,11 @@ def run(args: argparse.Namespace) -> int:
             )  # fmt: skip
             say(f"ridelab run: ROS_DOMAIN_ID={domain_id}, logs in {log_dir}")
             _finish(cleaner)
-            _preload_summary(log_dir / f"{sim_node.name}.pid")
-            with ProcessGroup(env, log_dir, params_file) as group:
+            from suspension_sim.metrics.record import MIN_DURATION_S
+
+            if not 0 < float(args.duration) < MIN_DURATION_S:  # else no ISO 2631 summary
+                _preload_summary(log_dir / f"{sim_node.name}.pid")
+            with ProcessGroup(env, log_dir, params_file, warm) as group:
                 supervisor = _run_nodes(group, nodes, sim_node, args, plan, critical_cpus, _stopped)
         finished = True
     except LaunchError as exc:

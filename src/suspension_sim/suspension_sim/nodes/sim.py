@@ -718,6 +718,32 @@ def _run(sim: SimNode, stop) -> int:
     return 0 if finished else EXIT_INTERRUPTED
 
 
+def preload() -> None:
+    """A warm start's work before the parameters come (:mod:`ridelab_ros.warm`): the set-up's
+    imports, and numba's cached per-step and gate functions, loaded by a warm-up of the
+    default vehicle; they are the same compiled code for every vehicle, so the node's own
+    warm-up then costs 0.02 s instead of 0.75 s of CPU (measured with semar-t)."""
+    from ridelab_ros.codec import FixedLayoutCodec
+
+    from suspension_interfaces.msg import VehicleState
+    from suspension_sim.control.gate import CommandGate, GateConfig
+    from suspension_sim.model.sim_core import SimCore
+
+    core = SimCore.from_spec(PARAMETERS[0].default, speed_mps=20.0, dt_s=0.001)
+    core.warm_up(FixedLayoutCodec(VehicleState))
+    c_max = tuple(float(c) for c in core.corner_c_max_nspm())
+    CommandGate(GateConfig(dt_s=0.001, c_max_nspm=c_max)).warm_up()
+    # and what the node's set-up imports besides
+    import diagnostic_msgs.msg  # noqa: F401
+    import ridelab_ros.spin  # noqa: F401
+    import rosgraph_msgs.msg  # noqa: F401
+
+    import suspension_sim.nodes.sim_report  # noqa: F401
+    import suspension_sim.nodes.sim_startup  # noqa: F401
+    import suspension_sim.nodes.vehicle_info  # noqa: F401
+    import suspension_sim.road.buffer  # noqa: F401
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of ``ros2 run suspension_sim sim_node``; returns the exit status."""
     from ridelab_ros.lifecycle import run_node
@@ -727,7 +753,7 @@ def main(argv: list[str] | None = None) -> int:
 
         return SimNode(rclpy.create_node("sim_node"))
 
-    return run_node("sim_node", build, _run, argv=argv, fast_exit=True)
+    return run_node("sim_node", build, _run, argv=argv, fast_exit=True, preload=preload)
 
 
 if __name__ == "__main__":

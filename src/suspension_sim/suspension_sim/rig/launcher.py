@@ -21,8 +21,8 @@ Stopping is SIGINT, then SIGTERM, then SIGKILL, each after a timeout.
 from __future__ import annotations
 
 import contextlib
-import ctypes
 import fcntl
+import json
 import os
 import random
 import shutil
@@ -35,62 +35,17 @@ import time
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import IO, Any
+from typing import IO, TYPE_CHECKING, Any
 
 import yaml
+from ridelab_ros.early_exit import NODES
+from ridelab_ros.realtime import CPUS_VAR
 
-_PR_SET_PDEATHSIG = 1
+# LaunchError and resolve_executable are part of the launcher's API
+from suspension_sim.rig.spawn import LaunchError, _child_setup, resolve_executable
 
-
-class LaunchError(RuntimeError):
-    """A node could not be resolved, started, or died: the message names it and shows its log."""
-
-
-def resolve_executable(package: str, executable: str) -> Path:
-    """Path of ``executable`` of ``package`` as ``ros2 run package executable`` finds it.
-
-    Raises
-    ------
-    LaunchError
-        When the package is not in the ament index or has no such executable.
-    """
-    from ament_index_python.packages import PackageNotFoundError, get_package_prefix
-
-    try:
-        prefix = Path(get_package_prefix(package))
-    except PackageNotFoundError:
-        raise LaunchError(
-            f"package '{package}' is not in the ament index "
-            f"(AMENT_PREFIX_PATH={os.environ.get('AMENT_PREFIX_PATH', '')!r}); "
-            "run 'make setup' and '. tools/env.sh'"
-        ) from None
-    path = prefix / "lib" / package / executable
-    if not (path.is_file() and os.access(path, os.X_OK)):
-        available = sorted(p.name for p in (prefix / "lib" / package).glob("*") if p.is_file())
-        raise LaunchError(
-            f"package '{package}' has no executable '{executable}' in {path.parent} "
-            f"(found: {', '.join(available) or 'none'})"
-        )
-    return path
-
-
-def _set_parent_death_signal() -> None:  # runs in the child between fork and exec
-    libc = ctypes.CDLL("libc.so.6", use_errno=True)
-    libc.prctl(_PR_SET_PDEATHSIG, signal.SIGTERM, 0, 0, 0)
-
-
-def _child_setup(nice: int, cpus: frozenset[int] | None = None) -> Any:
-    """The ``preexec_fn`` of a child: parent-death signal, ``nice`` more niceness, and the
-    CPUs it may run on (``sched_setaffinity(2)``; its threads inherit both)."""
-
-    def setup() -> None:
-        _set_parent_death_signal()
-        if nice:
-            os.nice(nice)  # relative: a run started under nice 19 stays at 19
-        if cpus:
-            os.sched_setaffinity(0, cpus)
-
-    return setup
+if TYPE_CHECKING:
+    from suspension_sim.rig.warm_pool import WarmPool, WarmProcess
 
 
 def split_cpus(available: Sequence[int] | None = None) -> tuple[frozenset[int], frozenset[int]]:
@@ -163,7 +118,7 @@ class ManagedProcess:
 
     def __init__(
         self, spec: NodeSpec, cmd: list[str], env: Mapping[str, str], log_dir: Path,
-        attempt: int = 0,
+        attempt: int = 0, warm: WarmProcess | None = None,
     ):  # fmt: skip
         self.spec = spec
         self.name = spec.name
@@ -171,16 +126,35 @@ class ManagedProcess:
         # a restarted node (``attempt`` > 0) logs to a file of its own
         stem = spec.name if attempt == 0 else f"{spec.name}.restart{attempt}"
         self.log_path = log_dir / f"{stem}.log"
-        self._log: IO[bytes] = open(self.log_path, "wb")  # noqa: SIM115 - closed in close()
-        self.proc = subprocess.Popen(
-            cmd,
-            env=dict(env),
-            stdin=subprocess.DEVNULL,
-            stdout=self._log,
-            stderr=subprocess.STDOUT,
-            start_new_session=True,
-            preexec_fn=_child_setup(int(spec.nice), frozenset(spec.cpus)),
-        )
+        env = dict(env)
+        # our nodes pin themselves once built (ridelab_ros.realtime.pin_to_cpus), others here
+        self_pinned = (spec.package, spec.executable) in NODES
+        if self_pinned:
+            env[CPUS_VAR] = ",".join(str(c) for c in sorted(spec.cpus))
+        if warm is not None:
+            self.log_path.write_bytes(warm.log_path.read_bytes())  # what it printed loading
+            self._log: IO[bytes] = open(self.log_path, "ab")  # noqa: SIM115 - in close()
+            self.proc = warm.proc
+            start = {"argv": list(cmd), "env": env, "log": str(self.log_path)}
+            try:
+                self.proc.stdin.write(json.dumps(start).encode() + b"\n")
+                self.proc.stdin.close()
+            except OSError:
+                self._log.close()
+                raise
+        else:
+            self._log = open(self.log_path, "wb")  # noqa: SIM115 - closed in close()
+            self.proc = subprocess.Popen(
+                cmd,
+                env=env,
+                stdin=subprocess.DEVNULL,
+                stdout=self._log,
+                stderr=subprocess.STDOUT,
+                start_new_session=True,
+                preexec_fn=_child_setup(
+                    int(spec.nice), frozenset() if self_pinned else frozenset(spec.cpus)
+                ),
+            )
         (log_dir / f"{stem}.pid").write_text(f"{self.proc.pid}\n")
 
     @property
@@ -386,6 +360,9 @@ def node_environment(
         env["ROS_LOG_DIR"] = str(log_dir)
     env["PYTHONUNBUFFERED"] = "1"
     env.setdefault("RCUTILS_COLORIZED_OUTPUT", "0")
+    from suspension_sim.rig.warm_pool import keyed_numba_cache
+
+    keyed_numba_cache(env)
     # the nodes end without the interpreter's teardown once their files are closed
     from ridelab_ros.lifecycle import FAST_EXIT_VAR
 
@@ -441,16 +418,30 @@ def stop_together(
 class ProcessGroup:
     """The nodes of one run; stops all of them (in reverse start order) on exit."""
 
-    def __init__(self, env: Mapping[str, str], log_dir: Path, params_file: Path | None):
+    def __init__(
+        self, env: Mapping[str, str], log_dir: Path, params_file: Path | None,
+        warm: WarmPool | None = None,
+    ):  # fmt: skip
         self.env = env
         self.log_dir = log_dir
         self.params_file = params_file
+        self.warm = warm
         self.procs: list[ManagedProcess] = []
 
     def start(self, spec: NodeSpec) -> ManagedProcess:
+        """Start ``spec``'s node: the waiting process of :attr:`warm` if it has one, else a
+        new one."""
         cmd = spec.command(self.params_file)
+        warm = self.warm.take(spec.package, spec.executable, spec.nice) if self.warm else None
         try:
-            proc = ManagedProcess(spec, cmd, self.env, self.log_dir)
+            try:
+                proc = ManagedProcess(spec, cmd, self.env, self.log_dir, warm=warm)
+            except OSError:
+                if warm is None:
+                    raise
+                warm.proc.kill()  # it died while loading: start it the ordinary way
+                warm.proc.wait()
+                proc = ManagedProcess(spec, cmd, self.env, self.log_dir)
         except OSError as exc:
             raise LaunchError(f"node '{spec.name}' failed to start: {exc}") from exc
         self.procs.append(proc)
@@ -467,7 +458,7 @@ class ProcessGroup:
                 )
 
     def wait_for(
-        self, proc: ManagedProcess, timeout_s: float, poll_s: float = 0.05, supervise=None
+        self, proc: ManagedProcess, timeout_s: float, poll_s: float = 0.02, supervise=None
     ) -> int | None:
         """Wait for ``proc`` to exit while watching the others (and calling ``supervise()``,
         e.g. :meth:`ControllerSupervisor.poll`, every ``poll_s``); ``None`` on timeout."""

@@ -151,7 +151,7 @@ class ViewerServer:
         import tempfile
         import time
 
-        from suspension_sim.rig.launcher import _set_parent_death_signal
+        from suspension_sim.rig.spawn import _set_parent_death_signal
 
         for port in (self.port, self.web_port):
             if port_taken(self.HOST, port):
