@@ -124,8 +124,9 @@ def _duration_s(element) -> float:
 @pytest.mark.parametrize("name", ["fastdds_rig.xml", "fastdds_rig_network.xml"])
 def test_the_rig_profiles_shorten_the_participant_lease(name):
     """A killed node's readers hold the sim node's writes until its lease expires: the rig's
-    participants announce every 0.5 s and are dropped 3 s after their last sign of life
-    (Fast DDS's defaults: 3 s and 20 s)."""
+    participants announce every 0.1 s (10 times every 20 ms when they start, for a quick
+    discovery) and are dropped 3 s after their last sign of life (Fast DDS's defaults: 3 s,
+    5 times every 0.1 s and 20 s)."""
     import xml.etree.ElementTree as ET
 
     root = ET.parse(Path(__file__).parents[1] / "src" / "suspension_sim" / "config" / name)
@@ -133,7 +134,9 @@ def test_the_rig_profiles_shorten_the_participant_lease(name):
     discovery = participant.find("{*}rtps/{*}builtin/{*}discovery_config")
     lease = _duration_s(discovery.find("{*}leaseDuration"))
     announcement = _duration_s(discovery.find("{*}leaseAnnouncement"))
-    assert (lease, announcement) == (3.0, 0.5)
+    initial = discovery.find("{*}initialAnnouncements")
+    first = (int(initial.findtext("{*}count")), _duration_s(initial.find("{*}period")))
+    assert (lease, announcement, first) == (3.0, 0.1, (10, 0.02))
 
 
 NODE_SCRIPT = """

@@ -27,13 +27,17 @@
   3 s for the next heartbeat (2.6 to 3.0 s after a 1 s run); with 0.1 s, 0.05 to 0.11 s.
   The cost is one heartbeat per writer and matched reader every 0.1 s.
 
-  leaseDuration 3 s and leaseAnnouncement 0.5 s (Fast DDS defaults 20 s and 3 s): a node
-  killed without leaving the graph (SIGKILL) keeps its readers matched, acknowledging
-  nothing, until its participant's lease expires; the sim node's keep-all writes wait for
-  that, so a run whose controller was killed took up to 20 s longer. A live participant
-  announces itself every 0.5 s (six times per lease), besides the heartbeats of its
-  writers every 0.1 s; the shorter announcement period also lets a participant that missed
-  another's first announcements discover it within 0.5 s instead of 3 s.
+  leaseDuration 3 s (Fast DDS default 20 s): a node killed without leaving the graph
+  (SIGKILL) keeps its readers matched, acknowledging nothing, until its participant's lease
+  expires; the sim node's keep-all writes wait for that, so a run whose controller was
+  killed took up to 20 s longer.
+
+  leaseAnnouncement 0.1 s and initialAnnouncements 10 every 20 ms (Fast DDS defaults 3 s,
+  and 5 every 0.1 s): a participant that joins a graph (the sim node, last of a run's
+  nodes) is matched by the others at their first announcement it hears. Measured with a
+  participant joining a running one (8 joins each): matched after 0.05 to 0.83 s with an
+  announcement every 0.5 s, 0.03 to 0.12 s with these. The cost is a few hundred bytes per
+  participant every 0.1 s.
 -->
 <dds xmlns="http://www.eprosima.com">
   <profiles>
@@ -62,8 +66,15 @@
             </leaseDuration>
             <leaseAnnouncement>
               <sec>0</sec>
-              <nanosec>500000000</nanosec>
+              <nanosec>100000000</nanosec>
             </leaseAnnouncement>
+            <initialAnnouncements>
+              <count>10</count>
+              <period>
+                <sec>0</sec>
+                <nanosec>20000000</nanosec>
+              </period>
+            </initialAnnouncements>
           </discovery_config>
         </builtin>
         <useBuiltinTransports>false</useBuiltinTransports>

@@ -18,8 +18,15 @@
             </leaseDuration>
             <leaseAnnouncement>
               <sec>0</sec>
-              <nanosec>500000000</nanosec>
+              <nanosec>100000000</nanosec>
             </leaseAnnouncement>
+            <initialAnnouncements>
+              <count>10</count>
+              <period>
+                <sec>0</sec>
+                <nanosec>20000000</nanosec>
+              </period>
+            </initialAnnouncements>
           </discovery_config>
         </builtin>
       </rtps>
