@@ -315,7 +315,7 @@ class RecorderNode(Node):
         )
 
 
-def _drain(spin_once: Any, writer: Any, quiet_s: float = 0.1, limit_s: float = 4.0) -> None:
+def _drain(spin_once: Any, writer: Any, quiet_s: float = 0.03, limit_s: float = 4.0) -> None:
     """Take what is still queued after the stop signal, until quiet for ``quiet_s``.
 
     ``ridelab run`` stops the recorder once the sim node and the controller have exited,
@@ -328,7 +328,7 @@ def _drain(spin_once: Any, writer: Any, quiet_s: float = 0.1, limit_s: float = 4
     deadline = time.monotonic() + limit_s
     last_count, last_change = writer.message_count, time.monotonic()
     while time.monotonic() < deadline:
-        spin_once(timeout_sec=0.05)
+        spin_once(timeout_sec=0.01)
         count = writer.message_count
         if count != last_count:
             last_count, last_change = count, time.monotonic()
@@ -366,8 +366,8 @@ def _record(node: Any, stop: threading.Event) -> int:
     gc.collect()
     gc.freeze()  # modules and rclpy: out of the collector's sight for the run
     try:
-        while not stop.is_set():
-            spin_once(timeout_sec=0.1)
+        while not stop.is_set():  # a signal is seen when a wait ends: at most 0.02 s late
+            spin_once(timeout_sec=0.02)
         _drain(spin_once, node.writer)
     finally:
         node.close()
