@@ -30,6 +30,9 @@ build: $(STAMP)
 	  AMENT_PREFIX_PATH=$(CURDIR)/$(VENV) \
 	  $(CURDIR)/$(VENV)/bin/colcon --log-level error build --base-paths src --symlink-install \
 	  --event-handlers console_cohesion- summary+
+	@# bytecode of our modules, which every node process would otherwise compile on import
+	@# where PYTHONDONTWRITEBYTECODE is set (docs/startup.md)
+	$(VPY) -m compileall -q -j 0 src >/dev/null
 
 demo: setup
 	$(RUN) bash tools/demo.sh
