@@ -6,17 +6,21 @@ waits until the node's process has installed the early handlers (its ``SigCgt`` 
 ``stop_on_signals``, which comes after the imports), then signals it at once, while the
 imports of rclpy, numpy and the node module still run. Without ``ridelab_ros.early_exit``
 a SIGINT there ends in a ``KeyboardInterrupt`` traceback and a SIGTERM goes on to start the
-node and exit 0.
+node and exit 0. The executables are lean scripts that install the handlers before they
+import anything the interpreter's own start-up has not.
 """
 
 from __future__ import annotations
 
 import signal
+import subprocess
+import sys
 import time
 
 import pytest
 from node_process import start_node
 from ridelab_ros.early_exit import NODES, is_node_process
+from suspension_sim.rig.launcher import resolve_executable
 
 DOMAIN = 63
 
@@ -56,6 +60,43 @@ def test_a_signal_while_importing_exits_quietly(package, executable, sig):
             proc.wait()
     assert proc.returncode == 128 + sig, (proc.returncode, err)
     assert out == "" and err == ""
+
+
+def _imported(importtime_err: str) -> list[str]:
+    """Module names in the order their imports finished, from ``-X importtime``'s lines."""
+    lines = [ln for ln in importtime_err.splitlines() if ln.startswith("import time:")]
+    return [ln.rsplit("|", 1)[1].strip() for ln in lines[1:]]  # the first is the header
+
+
+@pytest.mark.parametrize("package,executable", sorted(NODES), ids=lambda v: str(v))
+def test_the_executable_is_the_lean_script(package, executable):
+    text = resolve_executable(package, executable).read_text()
+    assert f'node_main("{package}", "{executable}")' in text
+    assert "importlib" not in text and "import re" not in text, text
+
+
+@pytest.mark.ros
+@pytest.mark.parametrize("package,executable", sorted(NODES), ids=lambda v: str(v))
+def test_the_handlers_come_right_after_the_interpreter_start_up(package, executable, monkeypatch):
+    """What the process imports before ``ridelab_ros`` (whose ``early_exit`` installs the
+    handlers, importing nothing new) ``python -c pass`` imports too; a console-script wrapper
+    adds ``importlib.metadata``."""
+    monkeypatch.setenv("PYTHONPROFILEIMPORTTIME", "1")
+    bare = subprocess.run([sys.executable, "-c", "pass"], capture_output=True, text=True)
+    proc = start_node(package, executable, DOMAIN)
+    try:
+        _wait_handlers(proc)
+        proc.send_signal(signal.SIGTERM)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert proc.returncode == 128 + signal.SIGTERM, err
+    imported = _imported(err)
+    # the package's line comes before early_exit runs (whose own line may never come)
+    before = set(imported[: imported.index("ridelab_ros")])
+    assert before <= set(_imported(bare.stderr)), before - set(_imported(bare.stderr))
 
 
 @pytest.mark.ros

@@ -20,13 +20,16 @@ PYTHON_PACKAGES = ["ridelab_ros", "road_publisher", "controller_node", "suspensi
 
 
 def declared_executables(pkg: str) -> list[str]:
-    """Console scripts named in ``src/<pkg>/setup.cfg`` or ``setup.py``, read without running."""
+    """Console scripts and scripts named in ``src/<pkg>/setup.cfg`` (or console scripts in
+    ``setup.py``), read without running."""
     import configparser
 
     cfg = configparser.ConfigParser()
     cfg.read(ROOT / "src" / pkg / "setup.cfg")
     lines = cfg.get("options.entry_points", "console_scripts", fallback="").splitlines()
     names = [line.split("=")[0].strip() for line in lines if line.strip()]
+    scripts = cfg.get("options", "scripts", fallback="").split()
+    names += [os.path.basename(s) for s in scripts]
     tree = ast.parse((ROOT / "src" / pkg / "setup.py").read_text())
     for node in ast.walk(tree):
         if isinstance(node, ast.Dict):
@@ -91,6 +94,7 @@ def test_interface_messages_import() -> None:
 #: package.xml key of every third-party import name (rosdep keys; ``-pip`` where rosdep has none).
 ROSDEP_KEYS = {
     "numpy": "python3-numpy",
+    "setuptools": "python3-setuptools",
     "scipy": "python3-scipy",
     "numba": "python3-numba",
     "yaml": "python3-yaml",
@@ -212,7 +216,7 @@ def _declared(pkg: str) -> set[str]:
     import xml.etree.ElementTree as ET
 
     root = ET.parse(ROOT / "src" / pkg / "package.xml").getroot()
-    tags = ("depend", "exec_depend", "build_depend")
+    tags = ("depend", "exec_depend", "build_depend", "build_export_depend")
     return {e.text.strip() for t in tags for e in root.iter(t) if e.text}
 
 

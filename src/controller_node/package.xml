@@ -11,6 +11,7 @@
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>suspension_interfaces</exec_depend>
+  <build_depend>ridelab_ros</build_depend>
   <exec_depend>ridelab_ros</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-numba</exec_depend>

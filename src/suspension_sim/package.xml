@@ -15,6 +15,7 @@
   <exec_depend>builtin_interfaces</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>suspension_interfaces</exec_depend>
+  <build_depend>ridelab_ros</build_depend>
   <exec_depend>ridelab_ros</exec_depend>
   <exec_depend>road_publisher</exec_depend>
   <exec_depend>controller_node</exec_depend>

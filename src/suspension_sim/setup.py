@@ -3,9 +3,11 @@ setup.cfg; the data files are listed here, where the launch files and DDS profil
 
 from glob import glob
 
+from ridelab_ros.entry_scripts import develop
 from setuptools import setup
 
 setup(
+    cmdclass={"develop": develop},  # the node scripts as they are (ridelab_ros.entry_scripts)
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/suspension_sim"]),
         ("share/suspension_sim", ["package.xml"]),

@@ -1,24 +1,34 @@
-"""A node stopped while it is still importing ends at once and quietly.
+"""A node stopped while it is still starting ends at once and quietly.
 
 A node's imports (rclpy, numpy, numba, the package's own start-up) take a second or more.
 Python's default SIGINT handler raises ``KeyboardInterrupt`` wherever the import happens to
 be, which prints a traceback into the node's log; :func:`ridelab_ros.lifecycle.stop_on_signals`
-takes over only once the imports are done. Importing this module first, from the package
-``__init__`` of every node package, installs SIGINT and SIGTERM handlers that exit at once
-with ``128 + signal`` (130, 143: the shell's code for death by that signal, and what
-``ridelab run`` returns when interrupted), writing nothing. It does so only in a node process
-(the executable ``lib/<package>/<name>`` of :data:`NODES`, or ``python -m`` of a node
-module), never in ``ridelab`` or a test that imports the same packages.
+takes over only once the imports are done. This module installs SIGINT and SIGTERM handlers
+that exit at once with ``128 + signal`` (130, 143: the shell's code for death by that signal,
+and what ``ridelab run`` returns when interrupted), writing nothing. It does so on import,
+only in a node process (the executable ``lib/<package>/<name>`` of :data:`NODES`, or
+``python -m`` of a node module), never in ``ridelab`` or a test that imports the same
+packages; the package ``__init__`` of every node package imports it first.
 
-What comes before the package ``__init__`` cannot be covered from here: the interpreter's
-start-up with the venv's ``.pth`` files and the console-script wrapper's
-``import importlib.metadata``. Measured with a load average of 26 on 2 cores, the handlers
-were in place 2.3 to 3.3 s after the process started (``site`` about 0.3 s of it,
-``importlib.metadata`` about 1 s); a SIGINT before that still ends in Python's own
-``KeyboardInterrupt`` traceback, a SIGTERM in its default, silent death (exit -15).
+The executables are lean scripts (``scripts/<name>`` of each node package, see
+:mod:`ridelab_ros.entry_scripts`), not console-script wrappers: their first statement
+imports this module (``ridelab_ros``'s ``__init__`` imports nothing; this module only
+``os``, ``signal``, ``sys``), then :func:`node_main` runs the node. Measured at a load
+average of 1.2-1.4 on 2 cores (30 starts each, medians), the handlers were in place, from
+``Popen``, after 101-103 ms wall and 95 ms CPU with the wrapper (``re``, ``importlib.metadata``
+and the entry-point look-up: about 35 ms) and after 66-68 ms wall and 62 ms CPU with the
+script; a bare ``python x.py`` whose first line installs a handler took 62-63 ms. At a load
+average of 26 the wrapper's window had been 2.3 to 3.3 s.
+
+What comes before the script's first line cannot be covered from Python: a SIGINT sent to
+``python x.py`` in the first 8-11 ms after ``Popen`` (before the interpreter installs its
+own SIGINT handler) kills it silently (exit -2); from then until the first line (``site``
+and the venv's ``.pth`` files, up to 45-53 ms at a load average of 0.4) Python prints
+``Fatal Python error: init_import_site: Failed to import the site module``, a traceback
+ending in ``KeyboardInterrupt`` and exits 1. A SIGTERM there dies silently (exit -15).
+``ridelab run`` stops its nodes with SIGTERM only, so this window concerns hand-started
+nodes (``ros2 run``) only.
 """
-
-from __future__ import annotations
 
 import os
 import signal
@@ -53,15 +63,29 @@ def _exit_now(signum: int, _frame) -> None:
     os._exit(128 + signum)
 
 
+def _handle() -> None:
+    for s in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(s, _exit_now)
+
+
 def install() -> bool:
     """In a node process (:func:`is_node_process`), SIGINT and SIGTERM exit at once with
     ``128 + signal``; returns whether it installed them. ``stop_on_signals`` replaces them
     when the node starts."""
     if not is_node_process():
         return False
-    for s in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(s, _exit_now)
+    _handle()
     return True
+
+
+def node_main(package: str, executable: str) -> None:
+    """The body of a node's entry script ``lib/<package>/<executable>``: the handlers (again,
+    whatever the script was called as), then the node module of :data:`NODES` and its
+    ``main()``, whose return value is the exit code."""
+    _handle()
+    module = NODES[(package, executable)]
+    __import__(module)
+    sys.exit(sys.modules[module].main())
 
 
 install()
