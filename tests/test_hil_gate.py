@@ -47,7 +47,7 @@ def test_a_controller_beyond_the_travel_limit_fails_and_one_within_passes(tmp_pa
     card = json.loads((tmp_path / "soft" / "scorecard.json").read_text())
     (reason,) = card["verdict"]["reasons"]
     assert reason.startswith("iso-C-20mps: travel max 60.")
-    assert reason.endswith("mm over the vehicle's limit +-45.0 mm (corner corner)")
+    assert reason.endswith("mm over the vehicle's limit +-45.0 mm")
     assert "FAILED: iso-C-20mps: travel max" in soft.stdout
     within = hil_test(*common, "--controller", "skyhook-onoff", "--out", str(tmp_path / "sky"))
     assert within.returncode == 0, within.stderr + within.stdout

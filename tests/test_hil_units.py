@@ -245,11 +245,32 @@ def test_verdict_names_scenario_quantity_and_limit_of_a_broken_plant_limit():
     passed, reasons = hil.verdict([_row("bumps-40kmh", [travel, lift])], 0)
     assert not passed
     assert reasons == [
-        "bumps-40kmh: travel max 188.5 mm over the vehicle's limit +-100.0 mm (corner corner)",
-        "bumps-40kmh: wheel lift-off share 12.00 % over the limit 5.00 % (corner corner)",
+        "bumps-40kmh: travel max 188.5 mm over the vehicle's limit +-100.0 mm",
+        "bumps-40kmh: wheel lift-off share 12.00 % over the limit 5.00 %",
     ]
     ok = dict(travel, value=0.05, ok=True)
     assert hil.verdict([_row("iso-C-20mps", [ok])], 0) == (True, [])
+
+
+def test_a_broken_limit_names_its_corner_only_on_a_car_with_several():
+    from suspension_sim.rig.hil_gate import apply_travel_rule
+    from suspension_sim.rig.hil_scorecard import _limit_lines
+
+    def card_of(limits):
+        return {"scenarios": [_row("bumps-40kmh", limits)]}
+
+    full = [dict(_travel_row(0.15), corner="FL"), dict(_travel_row(0.05), corner="FR")]
+    apply_travel_rule(full, {"FL": 0.12, "FR": 0.04})
+    (reason,) = hil.verdict(card_of(full)["scenarios"], 0)[1]
+    assert reason.endswith("vehicle's limit +-100.0 mm here) (corner FL)")
+    (line,) = _limit_lines(card_of(full))
+    assert line.startswith("bumps-40kmh: travel limit 126.0 mm (corner FL): the passive car")
+    quarter = [_travel_row(0.15)]
+    apply_travel_rule(quarter, {"corner": 0.12})
+    (reason,) = hil.verdict(card_of(quarter)["scenarios"], 0)[1]
+    assert reason.endswith("vehicle's limit +-100.0 mm here)")
+    (line,) = _limit_lines(card_of(quarter))
+    assert line.startswith("bumps-40kmh: travel limit 126.0 mm: the passive car")
 
 
 def test_verdict_fails_a_fail_safe_in_a_fault_free_scenario_and_needs_it_in_a_fault_one():
@@ -310,7 +331,7 @@ def test_travel_limit_is_the_vehicles_unless_the_passive_car_exceeds_it():
     assert not passed
     assert reasons == [
         "bumps-40kmh: travel max 188.5 mm over 1.05 x the passive car's 133.0 mm = 139.7 mm "
-        "(the passive car itself exceeds the vehicle's limit +-100.0 mm here) (corner corner)"
+        "(the passive car itself exceeds the vehicle's limit +-100.0 mm here)"
     ]
     # no worse than passive (within 5 %) passes there
     near = [_travel_row(0.138)]

@@ -119,8 +119,15 @@ def apply_travel_rule(limits: list[dict], passive_travel: dict | None) -> None:
         lim["ok"] = lim["value"] <= lim["limit"]
 
 
+def corner_note(lim: dict, limits: list[dict]) -> str:
+    """`` (corner FL)`` for a limit of one of several corners; nothing for a car with a single
+    corner (the quarter car's is named ``corner``)."""
+    return f" (corner {lim['corner']})" if len({x["corner"] for x in limits}) > 1 else ""
+
+
 def _limit_reasons(name: str, limits: list[dict]) -> list[str]:
-    """One reason per plant limit broken: scenario, quantity, corner, value and limit."""
+    """One reason per plant limit broken: scenario, quantity, corner (of a car with several),
+    value and limit."""
     out = []
     for lim in (x for x in limits if not x["ok"]):
         value = lim["value"]
@@ -135,7 +142,7 @@ def _limit_reasons(name: str, limits: list[dict]) -> list[str]:
         else:
             what = (f"wheel lift-off share {value * 100:.2f} % over the limit "
                     f"{lim['limit'] * 100:.2f} %")  # fmt: skip
-        out.append(f"{name}: {what} (corner {lim['corner']})")
+        out.append(f"{name}: {what}{corner_note(lim, limits)}")
     return out
 
 

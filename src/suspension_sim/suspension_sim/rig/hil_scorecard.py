@@ -13,6 +13,7 @@ from pathlib import Path
 from suspension_sim.rig.hil_gate import (
     FAULT_WATCHDOG_S,
     apply_travel_rule,
+    corner_note,
     nan_burst_check,
     verdict,
 )
@@ -78,8 +79,8 @@ def _limit_lines(card: dict) -> list[str]:
         for lim in row.get("limits", []):
             if lim.get("rule") == "passive":
                 out.append(
-                    f"{row['scenario']['name']}: travel limit {lim['limit'] * 1e3:.1f} mm "
-                    f"(corner {lim['corner']}): {lim['why']}"
+                    f"{row['scenario']['name']}: travel limit {lim['limit'] * 1e3:.1f} mm"
+                    f"{corner_note(lim, row['limits'])}: {lim['why']}"
                 )
     return out
 
