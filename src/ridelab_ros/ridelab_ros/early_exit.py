@@ -13,7 +13,7 @@ packages; the package ``__init__`` of every node package imports it first.
 The executables are lean scripts (``scripts/<name>`` of each node package, see
 :mod:`ridelab_ros.entry_scripts`), not console-script wrappers: their first statement
 imports this module (``ridelab_ros``'s ``__init__`` imports nothing; this module only
-``os``, ``signal``, ``sys``), then :func:`node_main` runs the node. Measured at a load
+``gc``, ``os``, ``signal``, ``sys``), then :func:`node_main` runs the node. Measured at a load
 average of 1.2-1.4 on 2 cores (30 starts each, medians), the handlers were in place, from
 ``Popen``, after 101-103 ms wall and 95 ms CPU with the wrapper (``re``, ``importlib.metadata``
 and the entry-point look-up: about 35 ms) and after 66-68 ms wall and 62 ms CPU with the
@@ -30,6 +30,7 @@ ending in ``KeyboardInterrupt`` and exits 1. A SIGTERM there dies silently (exit
 nodes (``ros2 run``) only.
 """
 
+import gc
 import os
 import signal
 import sys
@@ -70,19 +71,26 @@ def _handle() -> None:
 
 def install() -> bool:
     """In a node process (:func:`is_node_process`), SIGINT and SIGTERM exit at once with
-    ``128 + signal``; returns whether it installed them. ``stop_on_signals`` replaces them
-    when the node starts."""
+    ``128 + signal``, and the cyclic garbage collector is off until the node is built
+    (:func:`ridelab_ros.lifecycle.run_node` turns it on again); returns whether it did so.
+    ``stop_on_signals`` replaces the handlers when the node starts.
+
+    The collector's passes over the growing heap of imported modules and numba's compiler
+    objects cost 20 % of a node's start-up: the sim node's imports and kernel warm-up took
+    1.13 to 1.23 CPU s without it, 1.42 to 1.43 s with it (three runs each)."""
     if not is_node_process():
         return False
     _handle()
+    gc.disable()
     return True
 
 
 def node_main(package: str, executable: str) -> None:
     """The body of a node's entry script ``lib/<package>/<executable>``: the handlers (again,
-    whatever the script was called as), then the node module of :data:`NODES` and its
-    ``main()``, whose return value is the exit code."""
+    whatever the script was called as) and the collector off, as :func:`install`, then the
+    node module of :data:`NODES` and its ``main()``, whose return value is the exit code."""
     _handle()
+    gc.disable()
     module = NODES[(package, executable)]
     __import__(module)
     sys.exit(sys.modules[module].main())

@@ -9,6 +9,7 @@ it and shuts rclpy down.
 
 from __future__ import annotations
 
+import gc
 import os
 import signal
 import sys
@@ -108,6 +109,10 @@ def run_node(
         print(f"{name}: error: {exc}", file=sys.stderr)
         rclpy.try_shutdown()
         return EXIT_BAD_PARAMETER
+    # off through the start-up (ridelab_ros.early_exit); what the start-up made (modules,
+    # compiled code) stays, so it is frozen rather than traversed by a first collection
+    gc.freeze()
+    gc.enable()
     pin_to_cpus()
     code: int | None = 0
     try:
