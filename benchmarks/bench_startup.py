@@ -415,12 +415,12 @@ def report_run(run: dict, base_s: float) -> tuple[list[Part], dict[str, float]]:
     t_spawn = ev.get("ridelab.spawn_start", float("nan"))
     print("  per process, s (ready: its last endpoint or its matching wait before the first "
           "step; at: from the first spawn):")  # fmt: skip
-    cols = ("start", "imports", "rclpy", "set-up", "numba", "compiled", "imp@rdy", "CPU@rdy")
+    cols = ("loading", "waited", "rclpy", "set-up", "numba", "compiled", "imp@rdy", "CPU@rdy")
     print(f"    {'process':<11} " + " ".join(f"{c:>8}" for c in cols) + "   ready at")
     for name, data in sorted(probes.items()):
         if name == "ridelab":
             continue
-        ph = list(node_phases(data, run["spawns"].get(name), cutoff).values())
+        ph = list(node_phases(data, cutoff).values())
         ready = node_ready(data, cutoff)
         print(f"    {name:<11} " + " ".join(f"{v:8.2f}" for v in ph) + f"   {ready - t_spawn:8.2f}")
     for label, proc, a, b in IMPORT_PHASES:

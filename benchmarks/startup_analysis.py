@@ -97,13 +97,19 @@ def run_events(
 
 
 #: The critical path of ``ridelab run``: consecutive intervals from its start to its exit.
+#: The nodes' processes start when the plan begins (warm start, ``ridelab_ros.warm``): a
+#: node's ``spawn`` is when it is sent its start message, and what it had still to load
+#: then is on the path.
 CRITICAL_PATH = (
     ("ridelab: process start", "bench.start", "ridelab.site"),
     ("ridelab: imports", "ridelab.site", "ridelab.plan_start"),
-    ("ridelab: plan, config", "ridelab.plan_start", "ridelab.spawn_start"),
-    ("starting the other nodes (Popen)", "ridelab.spawn_start", "sim_node.spawn"),
-    ("sim node: process start", "sim_node.spawn", "sim_node.site"),
-    ("sim node: imports", "sim_node.site", "sim_node.init_start"),
+    (
+        "ridelab: plan, config (the nodes load meanwhile)",
+        "ridelab.plan_start",
+        "ridelab.spawn_start",
+    ),
+    ("start messages to the nodes (the sim node's last)", "ridelab.spawn_start", "sim_node.spawn"),
+    ("sim node: loading left at its start message", "sim_node.spawn", "sim_node.init_start"),
     ("sim node: rclpy.init + DDS participant", "sim_node.init_start", "sim_node.node_end"),
     ("sim node: set-up (numba cache load)", "sim_node.node_end", "sim_node.wait_start"),
     ("sim node: matching wait", "sim_node.wait_start", "sim_node.wait_end"),
@@ -208,15 +214,17 @@ def matching_split(
     }
 
 
-def node_phases(data: dict, spawn: float | None, cutoff: float) -> dict[str, float]:
-    """Per process: process start, imports, rclpy + participant, set-up until
+def node_phases(data: dict, cutoff: float) -> dict[str, float]:
+    """Per process: loading (imports and a warm start's preload), waiting for the start
+    message (:mod:`ridelab_ros.warm`), rclpy + participant, set-up until
     :func:`node_ready` before ``cutoff`` (the sim node's first step), numba seconds, import
     and CPU seconds at that point (NaN where unknown)."""
     e, nan = data["events"], float("nan")
     ready = node_ready(data, cutoff)
+    loaded = e.get("message_start", e.get("init_start", nan))  # a warm start waits there
     return {
-        "process start": e.get("site", nan) - (spawn if spawn is not None else nan),
-        "imports": e.get("init_start", nan) - e.get("site", nan),
+        "loading": loaded - e.get("site", nan),
+        "waiting for its start message": e.get("message_end", loaded) - loaded,
         "rclpy.init + participant": e.get("node_end", nan) - e.get("init_start", nan),
         "set-up to ready": ready - e.get("node_end", nan),
         "numba": data["numba"]["s"],

@@ -198,6 +198,8 @@ _PATCHES = {
     "numba.core.dispatcher": _patch_numba,
     **{module: _patch_class(module) for module in _CLASS_HOOKS},
     "suspension_sim.cli.run": lambda m: _wrap(m, "build_plan", "plan_start", "plan_end"),
+    # a warm-started node (ridelab_ros.warm): loaded, then waiting for its start message
+    "ridelab_ros.warm": lambda m: _wrap(m, "read_start_message", "message_start", "message_end"),
     "suspension_sim.report.summary": lambda m: _wrap(
         m, "print_bag_summary", "summary_start", "summary_end"
     ),

@@ -101,6 +101,8 @@ def run_probes(tmp_path):
             "controller",
             {
                 "site": 102.4,
+                "message_start": 103.0,  # loaded, then waited for its start message
+                "message_end": 104.1,
                 "init_start": 104.2,
                 "node_end": 104.6,
                 "wait_start": 108.05,
@@ -160,7 +162,7 @@ def test_critical_path_adds_up_to_the_wall_time(run_probes):
     assert [p.label for p in parts] == [label for label, _, _ in sa.CRITICAL_PATH]
     walls = {p.label: p.wall_s for p in parts}
     assert sum(walls.values()) == pytest.approx(extra["bench.end"] - extra["bench.start"])
-    assert walls["sim node: imports"] == pytest.approx(1.5)
+    assert walls["sim node: loading left at its start message"] == pytest.approx(1.7)
     assert walls["stepping"] == pytest.approx(1.3)
     assert walls["sim node: interpreter teardown"] == pytest.approx(1.4)
     by_label = {p.label: p for p in parts}
@@ -168,7 +170,7 @@ def test_critical_path_adds_up_to_the_wall_time(run_probes):
     assert by_label["sim node: set-up (numba cache load)"].cpu_s == pytest.approx(0.9)
     assert by_label["sim node: set-up (numba cache load)"].import_s == pytest.approx(1.4)
     assert math.isnan(by_label["stepping"].cpu_s)
-    assert math.isnan(by_label["sim node: process start"].import_s)
+    assert math.isnan(by_label["start messages to the nodes (the sim node's last)"].import_s)
 
 
 def test_a_missing_event_makes_its_parts_nan(run_probes):
@@ -196,19 +198,21 @@ def test_matching_split_and_stop_order(run_probes):
 
 
 def test_node_phases_and_slow_imports(run_probes):
-    probes, spawns, _ = run_probes
-    sim = sa.node_phases(probes["sim_node"], spawns["sim_node"], cutoff=108.1)
-    assert sim["process start"] == pytest.approx(0.2)
-    assert sim["imports"] == pytest.approx(1.5)
+    probes, _, _ = run_probes
+    sim = sa.node_phases(probes["sim_node"], cutoff=108.1)
+    assert sim["loading"] == pytest.approx(1.5)  # started cold: no start message
+    assert sim["waiting for its start message"] == 0.0
     assert sim["rclpy.init + participant"] == pytest.approx(0.5)
     assert sim["set-up to ready"] == pytest.approx(2.5)  # its matching wait from 107.0
     assert sim["numba"] == pytest.approx(1.1)
     assert sim["CPU at ready"] == pytest.approx(1.6)
     assert sim["imports at ready"] == pytest.approx(3.0)
-    rec = sa.node_phases(probes["recorder"], spawns["recorder"], cutoff=108.1)
+    rec = sa.node_phases(probes["recorder"], cutoff=108.1)
     assert rec["set-up to ready"] == pytest.approx(107.1 - 103.4)  # /rig/status came later
-    ctl = sa.node_phases(probes["controller"], spawns["controller"], cutoff=108.1)
+    ctl = sa.node_phases(probes["controller"], cutoff=108.1)
     assert ctl["set-up to ready"] == pytest.approx(107.3 - 104.6)  # not its first command
+    assert ctl["loading"] == pytest.approx(0.6)  # warm: loaded by 103.0
+    assert ctl["waiting for its start message"] == pytest.approx(1.1)
     rows = sa.slow_imports(probes["ridelab"], 101.0, 102.0)
     assert rows == [("suspension_sim.control.gate", 0.8, ["scipy", "suspension_sim"])]
     assert sa.slow_imports(probes["ridelab"], 102.0, 103.0) == []

@@ -41,6 +41,11 @@ def _redirect_output(path: str) -> None:
     os.close(fd)
 
 
+def read_start_message() -> bytes:
+    """The start message's line from stdin (empty at end of file)."""
+    return sys.stdin.buffer.readline()
+
+
 def await_start(argv: list[str] | None, preload: Callable[[], None] | None = None):
     """The node's command line: ``argv`` as given, or, in a warm start (:data:`WARM_VAR`),
     the one of the start message, after ``preload()`` has run and the message's environment
@@ -50,7 +55,7 @@ def await_start(argv: list[str] | None, preload: Callable[[], None] | None = Non
     previous = {s: signal.signal(s, _exit_quietly) for s in (signal.SIGINT, signal.SIGTERM)}
     if preload is not None:
         preload()
-    line = sys.stdin.buffer.readline()
+    line = read_start_message()
     if not line.strip():
         os._exit(0)  # not needed: nothing was opened
     message = json.loads(line)
