@@ -59,8 +59,21 @@ def strip_ros_args(argv: list[str]) -> list[str]:
 
 
 def main(argv: list[str] | None = None) -> int:
+    argv = strip_ros_args(sys.argv[1:] if argv is None else list(argv))
+    if argv[:1] == ["run"]:  # its nodes load while the rest of the CLI does
+        from suspension_sim.cli.run import close_early, start_early
+
+        start_early(argv[1:])
+        try:
+            return _main(argv)
+        finally:
+            close_early()
+    return _main(argv)
+
+
+def _main(argv: list[str]) -> int:
     parser = build_parser()
-    args = parser.parse_args(strip_ros_args(sys.argv[1:] if argv is None else list(argv)))
+    args = parser.parse_args(argv)
     try:
         return int(args.func(args) or 0)
     except BrokenPipeError:  # a reader that closed the pipe (| head): end quietly, as bag info

@@ -500,12 +500,47 @@ def _warm_nodes(args: argparse.Namespace) -> list[tuple[str, str, int]]:
     return nodes
 
 
+#: The warm pool :func:`start_early` made for this process's ``ridelab run``, if any.
+_EARLY: list = []
+
+
+def start_early(argv: list[str]) -> None:
+    """Start the run's node processes (:func:`_warm_nodes`) and the shared-memory clean
+    before the command line is parsed: ``main`` calls it for ``ridelab run`` with its raw
+    arguments, which name the same nodes (``--controller-command``, ``--mode free``). A
+    guess that is wrong costs nothing but the processes: :func:`run` starts what is missing
+    and kills what no node takes."""
+    from suspension_sim.rig.launcher import clean_shared_memory
+    from suspension_sim.rig.warm_pool import WarmPool
+
+    if any(a in ("-h", "--help") for a in argv):
+        return
+    mode = next((b for a, b in zip(argv, argv[1:], strict=False) if a == "--mode"), "")
+    guess = argparse.Namespace(
+        mode=mode or next((a.split("=", 1)[1] for a in argv if a.startswith("--mode=")), ""),
+        controller_command=any(a.startswith("--controller-command") for a in argv),
+    )
+    _EARLY.append((clean_shared_memory(), WarmPool(_warm_nodes(guess))))
+
+
+def close_early() -> None:
+    """Kill what :func:`start_early` started and :func:`run` did not take (a refused
+    command line)."""
+    while _EARLY:
+        cleaner, warm = _EARLY.pop()
+        warm.close()
+        _finish(cleaner)
+
+
 def run(args: argparse.Namespace) -> int:
     from suspension_sim.rig.launcher import clean_shared_memory
     from suspension_sim.rig.warm_pool import WarmPool
 
-    cleaner = clean_shared_memory()  # runs while the plan is made; awaited before any node
-    with WarmPool(_warm_nodes(args)) as warm:  # the nodes load while the plan is made
+    if _EARLY:
+        cleaner, warm = _EARLY.pop()
+    else:  # called from Python: nothing started yet
+        cleaner, warm = clean_shared_memory(), WarmPool(_warm_nodes(args))
+    with warm:  # the nodes load while the plan is made
         return _run(args, cleaner, warm)
 
 
@@ -586,11 +621,16 @@ def _run(args: argparse.Namespace, cleaner, warm) -> int:
             server.stop()
     wall = time.monotonic() - t0
     say(f"ridelab run: {args.duration:g} s simulated in {wall:.1f} s wall; bag {out}")
+    from suspension_sim.bag.reader import read_bag
     from suspension_sim.report.summary import print_bag_summary
-    from suspension_sim.rig.supervisor import run_outcome
+    from suspension_sim.rig.supervisor import OUTCOME_TOPICS, run_outcome
 
-    print_bag_summary(out, as_json=args.json)
-    code, lines = run_outcome(out, supervisor)
+    try:  # once, for the summary and the outcome
+        bag = read_bag(out, topics=list(OUTCOME_TOPICS))
+    except (ValueError, OSError):
+        bag = None  # each reads it again and says what is wrong with it
+    print_bag_summary(out, as_json=args.json, bag=bag)
+    code, lines = run_outcome(out, supervisor, bag)
     for line in lines:
         print(line, file=sys.stderr)
     if server is not None:

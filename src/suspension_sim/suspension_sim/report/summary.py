@@ -28,12 +28,14 @@ def short_gains(spec: str) -> str:
     return ",".join(out)
 
 
-def bag_scores(path: str | Path) -> tuple[dict, dict]:
-    """Score ``/vehicle/state`` of a bag; returns (scores, rig status summary)."""
+def bag_scores(path: str | Path, bag=None) -> tuple[dict, dict]:
+    """Score ``/vehicle/state`` of a bag; returns (scores, rig status summary). ``bag``: the
+    bag already read, with at least ``/vehicle/state`` and ``/rig/status``."""
     from suspension_sim.bag.reader import read_bag
     from suspension_sim.metrics.record import check_weighting_duration, sampling_rate
 
-    bag = read_bag(path, topics=["/vehicle/state", "/rig/status"])
+    if bag is None:
+        bag = read_bag(path, topics=["/vehicle/state", "/rig/status"])
     cols = bag.columns
     if not cols:
         raise ValueError(f"bag {str(path)!r}: no /vehicle/state messages to score")
@@ -103,19 +105,19 @@ def format_summary(scores: dict, status: dict) -> str:
     return "\n".join(lines)
 
 
-def print_bag_summary(path: str | Path, *, as_json: bool = False) -> None:
+def print_bag_summary(path: str | Path, *, as_json: bool = False, bag=None) -> None:
     """Print the headline metrics; a record the scorer cannot take is said, not raised.
 
     ``as_json`` prints one JSON object instead: ``{"bag": path, "metrics": the score (as
     ``ridelab score --json``), "status": the rig status}``, with ``"error"`` and no metrics
-    for a record the scorer cannot take.
+    for a record the scorer cannot take. ``bag``: as :func:`bag_scores`.
     """
     import json
 
     from suspension_sim.report.scores import jsonable
 
     try:
-        scores, status = bag_scores(path)
+        scores, status = bag_scores(path, bag)
     except ValueError as exc:
         if as_json:
             print(json.dumps({"bag": str(path), "metrics": None, "error": str(exc)}))

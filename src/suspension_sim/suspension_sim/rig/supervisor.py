@@ -170,11 +170,17 @@ def _intervals(events, last_step: int) -> list[list[int]]:
     return out
 
 
-def read_outcome(bag_path: Path) -> dict:
-    """States recorded, fail-safe intervals and command counts of a rig bag."""
+#: The topics :func:`read_outcome` reads.
+OUTCOME_TOPICS = ("/vehicle/state", "/rig/status", "/rig/failsafe")
+
+
+def read_outcome(bag_path: Path, bag=None) -> dict:
+    """States recorded, fail-safe intervals and command counts of a rig bag (``bag``: the
+    bag already read, with at least :data:`OUTCOME_TOPICS`)."""
     from suspension_sim.bag.reader import read_bag
 
-    bag = read_bag(bag_path, topics=["/vehicle/state", "/rig/status", "/rig/failsafe"])
+    if bag is None:
+        bag = read_bag(bag_path, topics=list(OUTCOME_TOPICS))
     states = bag.topics["/vehicle/state"].count if "/vehicle/state" in bag.topics else 0
     out = {"states_recorded": int(states)}
     statuses = bag.messages("/rig/status") if "/rig/status" in bag.topics else []
@@ -188,11 +194,14 @@ def read_outcome(bag_path: Path) -> dict:
     return out
 
 
-def run_outcome(bag_path: Path, supervisor: ControllerSupervisor | None) -> tuple[int, list[str]]:
+def run_outcome(
+    bag_path: Path, supervisor: ControllerSupervisor | None, bag=None
+) -> tuple[int, list[str]]:
     """The run's exit code (0, or :data:`EXIT_FINISHED_ON_FAILSAFE`) and its summary lines
-    (none for a run without fault); writes ``<bag>.logs/faults.json``."""
+    (none for a run without fault); writes ``<bag>.logs/faults.json``. ``bag``: as
+    :func:`read_outcome`."""
     try:
-        outcome = read_outcome(bag_path)
+        outcome = read_outcome(bag_path, bag)
     except (ValueError, OSError) as exc:
         outcome = {"bag_error": str(exc), "failsafe_intervals": []}
     exits = supervisor.exits if supervisor is not None else []
