@@ -119,11 +119,17 @@ def test_the_pool_kills_what_no_run_takes(tmp_path, monkeypatch):
 
 
 @pytest.mark.ros
-def test_a_refused_run_leaves_no_warm_process_behind(tmp_path):
+@pytest.mark.parametrize("refused", ["vehicle", "parser"])
+def test_a_refused_run_leaves_no_warm_process_behind(tmp_path, refused):
+    """The nodes' processes start before the options are parsed (cli/run_start.py): a bad
+    value (refused by the plan) or a missing option (refused by the parser) kills them."""
     env = dict(os.environ, TMPDIR=str(tmp_path))
+    args = ["--vehicle", "no-such-car", "--road", "iso8608:C", "--speed", "20"]
+    if refused == "parser":
+        args = ["--vehicle", "verros2005"]  # no --road, --speed
     proc = subprocess.run(
-        [sys.executable, "-m", "suspension_sim.cli", "run", "--vehicle", "no-such-car",
-         "--duration", "1", "--out", str(tmp_path / "run")],
+        [sys.executable, "-m", "suspension_sim.cli", "run", *args, "--duration", "1",
+         "--out", str(tmp_path / "run")],
         env=env, capture_output=True, text=True, timeout=120,
     )  # fmt: skip
     assert proc.returncode == 2, proc.stderr

@@ -61,7 +61,7 @@ def strip_ros_args(argv: list[str]) -> list[str]:
 def main(argv: list[str] | None = None) -> int:
     argv = strip_ros_args(sys.argv[1:] if argv is None else list(argv))
     if argv[:1] == ["run"]:  # its nodes load while the rest of the CLI does
-        from suspension_sim.cli.run import close_early, start_early
+        from suspension_sim.cli.run_start import close_early, start_early
 
         start_early(argv[1:])
         try:

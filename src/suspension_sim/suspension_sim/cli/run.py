@@ -21,12 +21,9 @@ from typing import Any
 
 from suspension_sim.cli import options as opt
 from suspension_sim.cli.run_args import add_run_arguments, add_viewer_ports
+from suspension_sim.cli.run_start import BACKGROUND_NICE
 
 MODES = ("lockstep", "realtime", "free")
-#: Niceness of the nodes off the control loop's critical path (recorder, road node, viewer):
-#: the sim node and the controller preempt them whenever they wake up, and they still get
-#: about a third of a core against a busy nice-0 process, enough to keep up (docs/rig.md).
-BACKGROUND_NICE = 5
 
 
 def add_parser(sub):
@@ -487,59 +484,10 @@ def _preload_summary(started: Path) -> None:
     threading.Thread(target=load, name="preload-summary", daemon=True).start()
 
 
-def _warm_nodes(args: argparse.Namespace) -> list[tuple[str, str, int]]:
-    """The ``(package, executable, nice)`` of the nodes a run of ``args`` most likely has,
-    the sim node first: started before the plan (:mod:`suspension_sim.rig.warm_pool`)."""
-    nodes = [
-        ("suspension_sim", "sim_node", 0),
-        ("suspension_sim", "recorder", BACKGROUND_NICE),
-        ("road_publisher", "road_node", BACKGROUND_NICE),
-    ]
-    if args.mode != "free" and not args.controller_command:
-        nodes.append(("controller_node", "controller", 0))
-    return nodes
-
-
-#: The warm pool :func:`start_early` made for this process's ``ridelab run``, if any.
-_EARLY: list = []
-
-
-def start_early(argv: list[str]) -> None:
-    """Start the run's node processes (:func:`_warm_nodes`) and the shared-memory clean
-    before the command line is parsed: ``main`` calls it for ``ridelab run`` with its raw
-    arguments, which name the same nodes (``--controller-command``, ``--mode free``). A
-    guess that is wrong costs nothing but the processes: :func:`run` starts what is missing
-    and kills what no node takes."""
-    from suspension_sim.rig.launcher import clean_shared_memory
-    from suspension_sim.rig.warm_pool import WarmPool
-
-    if any(a in ("-h", "--help") for a in argv):
-        return
-    mode = next((b for a, b in zip(argv, argv[1:], strict=False) if a == "--mode"), "")
-    guess = argparse.Namespace(
-        mode=mode or next((a.split("=", 1)[1] for a in argv if a.startswith("--mode=")), ""),
-        controller_command=any(a.startswith("--controller-command") for a in argv),
-    )
-    _EARLY.append((clean_shared_memory(), WarmPool(_warm_nodes(guess))))
-
-
-def close_early() -> None:
-    """Kill what :func:`start_early` started and :func:`run` did not take (a refused
-    command line)."""
-    while _EARLY:
-        cleaner, warm = _EARLY.pop()
-        warm.close()
-        _finish(cleaner)
-
-
 def run(args: argparse.Namespace) -> int:
-    from suspension_sim.rig.launcher import clean_shared_memory
-    from suspension_sim.rig.warm_pool import WarmPool
+    from suspension_sim.cli.run_start import take_early
 
-    if _EARLY:
-        cleaner, warm = _EARLY.pop()
-    else:  # called from Python: nothing started yet
-        cleaner, warm = clean_shared_memory(), WarmPool(_warm_nodes(args))
+    cleaner, warm = take_early(args)
     with warm:  # the nodes load while the plan is made
         return _run(args, cleaner, warm)
 
@@ -621,6 +569,18 @@ def _run(args: argparse.Namespace, cleaner, warm) -> int:
             server.stop()
     wall = time.monotonic() - t0
     say(f"ridelab run: {args.duration:g} s simulated in {wall:.1f} s wall; bag {out}")
+    code = _summarise(out, args, supervisor)
+    if server is not None:
+        _keep_viewer(server, args.keep_viewer)
+    if _is_the_command():
+        from ridelab_ros.lifecycle import exit_now
+
+        exit_now(code)  # the bag is closed, the nodes have exited: no interpreter teardown
+    return code
+
+
+def _summarise(out: Path, args: argparse.Namespace, supervisor) -> int:
+    """Print the run's summary and fault lines; returns its exit code."""
     from suspension_sim.bag.reader import read_bag
     from suspension_sim.report.summary import print_bag_summary
     from suspension_sim.rig.supervisor import OUTCOME_TOPICS, run_outcome
@@ -633,12 +593,6 @@ def _run(args: argparse.Namespace, cleaner, warm) -> int:
     code, lines = run_outcome(out, supervisor, bag)
     for line in lines:
         print(line, file=sys.stderr)
-    if server is not None:
-        _keep_viewer(server, args.keep_viewer)
-    if _is_the_command():
-        from ridelab_ros.lifecycle import exit_now
-
-        exit_now(code)  # the bag is closed, the nodes have exited: no interpreter teardown
     return code
 
 
