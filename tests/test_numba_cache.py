@@ -35,7 +35,7 @@ def test_numba_uses_it_in_this_process_and_in_child_processes():
     assert os.path.basename(out.stdout.strip()) == want
 
 
-def test_the_key_is_remembered_until_a_source_or_its_directory_changes(tmp_path):
+def test_the_key_is_remembered_until_a_source_changes_or_a_module_comes(tmp_path):
     root = tmp_path / "pkg"
     parent = root / "__pycache__"  # as in use: the memo is written inside the package
     (root / "model").mkdir(parents=True)
@@ -55,9 +55,10 @@ def test_the_key_is_remembered_until_a_source_or_its_directory_changes(tmp_path)
     a.write_text("N = 22  # njit\n")  # another size: seen however coarse the clock
     k2 = nc.cached_source_key(parent, root, sources)
     assert k2 == nc.source_key([a]) != k1 and len(calls) == 2
-    b = root / "model" / "new.py"  # a new file: its directory changes
+    b = root / "model" / "new.py"  # a new module: one more to start from
     b.write_text("M = 1\n")
     assert nc.cached_source_key(parent, root, sources) == nc.source_key([a, b])
+    assert len(calls) == 3
     (parent / "source-key.json").write_text("{not json")
     assert nc.cached_source_key(parent, root, sources) == nc.source_key([a, b])
 

@@ -58,6 +58,28 @@ def test_a_warm_node_runs_with_the_start_message(tmp_path):
     assert got["x"] == "7" and got["warm"] is None  # the message's environment, whole
 
 
+def test_what_a_warm_node_printed_while_loading_comes_first_in_its_log(tmp_path):
+    import tempfile
+    import time
+
+    early = tempfile.TemporaryFile()  # as the pool gives it: anonymous, read and write
+    env = dict(os.environ, RIDELAB_WARM_START="1")
+    proc = subprocess.Popen(
+        [sys.executable, "-c", NODE], env=env, stdin=subprocess.PIPE, stdout=early,
+        stderr=subprocess.STDOUT,
+    )  # fmt: skip
+    deadline = time.monotonic() + 60
+    while os.fstat(early.fileno()).st_size == 0:  # the condition: it has loaded
+        assert proc.poll() is None and time.monotonic() < deadline
+        time.sleep(0.01)
+    log = tmp_path / "node.log"
+    message = {"argv": ["node"], "env": dict(os.environ), "log": str(log)}
+    proc.communicate(json.dumps(message).encode() + b"\n", timeout=60)
+    assert proc.returncode == 0
+    first, second = log.read_text().splitlines()
+    assert first == "loaded" and json.loads(second)["argv"] == ["node"]
+
+
 @pytest.mark.parametrize("how", ["eof", "SIGTERM", "SIGINT"])
 def test_a_warm_node_no_run_needs_ends_quietly(how):
     proc = _start({"RIDELAB_WARM_START": "1"})
@@ -108,14 +130,14 @@ def test_the_pool_kills_what_no_run_takes(tmp_path, monkeypatch):
 
     monkeypatch.setattr(tempfile, "tempdir", None)  # TMPDIR is read again
     pool = WarmPool([("road_publisher", "road_node", 5), ("suspension_sim", "no_such_node", 0)])
-    (warm_dir,) = list(tmp_path.glob("ridelab-warm-*"))
+    assert list(tmp_path.iterdir()) == []  # its logs are anonymous: a killed run leaves none
     assert pool.take("road_publisher", "road_node", 0) is None  # another niceness
     assert pool.take("suspension_sim", "no_such_node", 0) is None  # not started: cold start
-    procs = [w.proc for w in pool._waiting.values()]
-    assert len(procs) == 1
+    held = list(pool._waiting.values())
+    assert len(held) == 1
     pool.close()
-    assert procs[0].returncode == -signal.SIGKILL
-    assert not warm_dir.exists()
+    assert held[0].proc.returncode == -signal.SIGKILL
+    assert held[0].log.closed and held[0].proc.stdin.closed
 
 
 @pytest.mark.ros

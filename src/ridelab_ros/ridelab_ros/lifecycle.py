@@ -47,6 +47,7 @@ def stop_on_signals() -> threading.Event:
     stop = threading.Event()
 
     def on_signal(signum: int, _frame: Any) -> None:
+        stop.signum = signum  # which one: a warm start exits with it (ridelab_ros.warm)
         stop.set()
 
     signal.signal(signal.SIGINT, on_signal)
@@ -101,7 +102,7 @@ def run_node(
     from ridelab_ros.realtime import pin_to_cpus
     from ridelab_ros.warm import await_start
 
-    argv = await_start(argv, preload)
+    argv = await_start(argv, preload, stop)
     rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
     try:
         node = build()

@@ -70,9 +70,12 @@ def pin_to_cpus(cpus: str | None = None) -> frozenset[int]:
     chosen = frozenset(int(c) for c in text.split(",") if c.strip())
     if not chosen:
         return chosen
-    for tid in os.listdir("/proc/self/task"):
-        try:
-            os.sched_setaffinity(int(tid), chosen)
-        except OSError:  # the thread has ended meanwhile
-            continue
+    done: set[str] = set()
+    while todo := set(os.listdir("/proc/self/task")) - done:  # until no thread is new
+        for tid in todo:
+            try:
+                os.sched_setaffinity(int(tid), chosen)
+            except ProcessLookupError:  # the thread has ended meanwhile
+                pass
+        done |= todo
     return chosen

@@ -61,8 +61,7 @@ def numba_sources() -> list[Path]:
     """
     here = Path(__file__).resolve().parent
     dirs = _package_dirs(here)
-    roots = sorted(here.glob("*.py")) + sorted(here.glob("*/*.py"))
-    todo = [(f, _module_name(f, here)) for f in roots if b"njit" in f.read_bytes()]
+    todo = [(f, _module_name(f, here)) for f in _candidates(here) if b"njit" in f.read_bytes()]
     seen: dict[Path, str] = {}
     while todo:
         f, mod = todo.pop()
@@ -150,25 +149,31 @@ def _stamp(paths: list[Path]) -> dict[str, list[int]]:
     return out
 
 
+def _candidates(here: Path) -> list[Path]:
+    """The files :func:`numba_sources` starts from (every module of the package and of its
+    subpackages, njit or not yet)."""
+    return sorted(here.glob("*.py")) + sorted(here.glob("*/*.py"))
+
+
 def cached_source_key(parent: Path, root: Path | None = None, sources=None) -> str:
     """:func:`source_key` of :func:`numba_sources`, remembered in ``parent/source-key.json``
-    with the modification time and size of every source and of the directories they are
-    found in: while none has changed, a process reads the key back (some 50 ``stat`` calls)
-    instead of parsing and hashing the sources (0.2 s of CPU in every process). ``root`` and
-    ``sources`` (default: this package and :func:`numba_sources`) are for tests."""
+    with the modification time and size of every source and of every module the search
+    starts from: while none has changed and none has come or gone, a process reads the key
+    back (some 200 ``stat`` calls) instead of parsing and hashing the sources (0.2 s of CPU
+    in every process). ``root`` and ``sources`` (default: this package and
+    :func:`numba_sources`) are for tests."""
     here = Path(__file__).resolve().parent if root is None else root
-    # (not __pycache__, where the memo and numba's cache are written)
-    dirs = [here, *sorted(d for d in here.iterdir() if d.is_dir() and d.name != "__pycache__")]
     memo = parent / "source-key.json"
     try:
         data = json.loads(memo.read_text())
         files = [Path(f) for f in data["files"]]
-        if data["dirs"] == _stamp(dirs) and data["files"] == _stamp(files):
+        if data["candidates"] == _stamp(_candidates(here)) and data["files"] == _stamp(files):
             return str(data["key"])
     except (OSError, ValueError, KeyError, TypeError):
         pass  # none yet, unreadable, or a source has changed: compute it
     files = (sources or numba_sources)()
-    data = {"dirs": _stamp(dirs), "files": _stamp(files)}  # before hashing: an edit meanwhile shows
+    # stamped before hashing: an edit meanwhile shows as a change
+    data = {"candidates": _stamp(_candidates(here)), "files": _stamp(files)}
     data["key"] = source_key(files)
     tmp = memo.with_name(f"{memo.name}.{os.getpid()}.tmp")
     try:

@@ -18,11 +18,9 @@ _EARLY: list = []
 def _warm_nodes(args: argparse.Namespace) -> list[tuple[str, str, int]]:
     """The ``(package, executable, nice)`` of the nodes a run of ``args`` most likely has,
     the sim node first: started before the plan (:mod:`suspension_sim.rig.warm_pool`)."""
-    nodes = [
-        ("suspension_sim", "sim_node", 0),
-        ("suspension_sim", "recorder", BACKGROUND_NICE),
-        ("road_publisher", "road_node", BACKGROUND_NICE),
-    ]
+    nodes = [("suspension_sim", "sim_node", 0), ("suspension_sim", "recorder", BACKGROUND_NICE)]
+    if not str(getattr(args, "road", "")).startswith("bag:"):  # a recorded road is replayed
+        nodes.append(("road_publisher", "road_node", BACKGROUND_NICE))
     if args.mode != "free" and not args.controller_command:
         nodes.append(("controller_node", "controller", 0))
     return nodes
@@ -39,12 +37,20 @@ def start_early(argv: list[str]) -> None:
 
     if any(a in ("-h", "--help") for a in argv):
         return
-    mode = next((b for a, b in zip(argv, argv[1:], strict=False) if a == "--mode"), "")
+    value = {a: b for a, b in zip(argv, argv[1:], strict=False) if a.startswith("--")}
+    value.update(a.split("=", 1) for a in argv if a.startswith("--") and "=" in a)
     guess = argparse.Namespace(
-        mode=mode or next((a.split("=", 1)[1] for a in argv if a.startswith("--mode=")), ""),
+        mode=value.get("--mode", ""),
         controller_command=any(a.startswith("--controller-command") for a in argv),
+        road=value.get("--road", ""),
     )
-    _EARLY.append((clean_shared_memory(), WarmPool(_warm_nodes(guess))))
+    try:
+        cleaner = clean_shared_memory()
+    except OSError:
+        return  # the run starts it again, and says what is wrong
+    warm = WarmPool()
+    _EARLY.append((cleaner, warm))  # before any node starts: close_early finds them all
+    warm.start(_warm_nodes(guess))
 
 
 def close_early() -> None:

@@ -131,16 +131,17 @@ class ManagedProcess:
         self_pinned = (spec.package, spec.executable) in NODES
         if self_pinned:
             env[CPUS_VAR] = ",".join(str(c) for c in sorted(spec.cpus))
+        self._warm = warm
         if warm is not None:
-            self.log_path.write_bytes(warm.log_path.read_bytes())  # what it printed loading
-            self._log: IO[bytes] = open(self.log_path, "ab")  # noqa: SIM115 - in close()
+            self._log: IO[bytes] = open(self.log_path, "wb")  # noqa: SIM115 - in close()
             self.proc = warm.proc
             start = {"argv": list(cmd), "env": env, "log": str(self.log_path)}
             try:
                 self.proc.stdin.write(json.dumps(start).encode() + b"\n")
                 self.proc.stdin.close()
-            except OSError:
+            except BaseException:  # it died, or a stop signal came: nobody else stops it
                 self._log.close()
+                warm.discard()
                 raise
         else:
             self._log = open(self.log_path, "wb")  # noqa: SIM115 - closed in close()
@@ -165,12 +166,16 @@ class ManagedProcess:
         return self.proc.poll()
 
     def tail(self, lines: int = 20) -> str:
-        """The last ``lines`` lines of the node's log."""
+        """The last ``lines`` lines of the node's log (of a warm-started node that died
+        before it took its start message: what it printed while it loaded)."""
         self._log.flush()
         try:
             text = self.log_path.read_text(errors="replace")
         except OSError:
-            return ""
+            text = ""
+        if not text and self._warm is not None:
+            with contextlib.suppress(OSError, ValueError):
+                text = self._warm.early_output().decode(errors="replace")
         return "\n".join(text.splitlines()[-lines:])
 
     def stop(self, timeouts_s: tuple[float, float, float] = (5.0, 3.0, 2.0)) -> int | None:
@@ -190,6 +195,8 @@ class ManagedProcess:
     def close(self) -> None:
         if not self._log.closed:
             self._log.close()
+        if self._warm is not None and self.proc.poll() is not None:
+            self._warm.log.close()
 
 
 #: Environment variable naming the directory of the domain lock files (default: the
@@ -439,8 +446,7 @@ class ProcessGroup:
             except OSError:
                 if warm is None:
                     raise
-                warm.proc.kill()  # it died while loading: start it the ordinary way
-                warm.proc.wait()
+                # it died while loading (discarded): start it the ordinary way
                 proc = ManagedProcess(spec, cmd, self.env, self.log_dir)
         except OSError as exc:
             raise LaunchError(f"node '{spec.name}' failed to start: {exc}") from exc

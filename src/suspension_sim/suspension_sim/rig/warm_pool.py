@@ -13,13 +13,12 @@ from __future__ import annotations
 
 import contextlib
 import os
-import shutil
 import signal
 import subprocess
 import tempfile
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
-from pathlib import Path
+from typing import IO
 
 from ridelab_ros.warm import WARM_VAR
 
@@ -32,9 +31,25 @@ class WarmProcess:
     """A node process waiting for its start message."""
 
     proc: subprocess.Popen
-    #: What the process printed while it loaded (normally nothing).
-    log_path: Path
+    #: Its standard output and error until the message: an anonymous file (read and write),
+    #: which the node copies into its run log when it takes the message (ridelab_ros.warm).
+    log: IO[bytes]
     nice: int
+
+    def early_output(self) -> bytes:
+        """What the process has printed so far to its anonymous log."""
+        return os.pread(self.log.fileno(), os.fstat(self.log.fileno()).st_size, 0)
+
+    def discard(self) -> None:
+        """Kill the process (it has opened nothing) and close its pipe and log."""
+        if self.proc.returncode is None:  # not reaped: its pid is still its own
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(self.proc.pid, signal.SIGKILL)
+        for f in (self.proc.stdin, self.log):
+            if f is not None:
+                with contextlib.suppress(OSError):
+                    f.close()
+        self.proc.wait()
 
 
 def warm_environment(env: Mapping[str, str] | None = None) -> dict[str, str]:
@@ -61,44 +76,42 @@ class WarmPool:
     reports the error.
     """
 
-    def __init__(self, nodes: Iterable[tuple[str, str, int]]):
-        self._dir = Path(tempfile.mkdtemp(prefix="ridelab-warm-"))
+    def __init__(self, nodes: Iterable[tuple[str, str, int]] = ()):
         self._waiting: dict[tuple[str, str], WarmProcess] = {}
+        self.start(nodes)
+
+    def start(self, nodes: Iterable[tuple[str, str, int]]) -> None:
+        """Start a waiting process for each ``(package, executable, nice)`` of ``nodes``;
+        each is held as soon as it is started, so that :meth:`close` finds it."""
         env = warm_environment()
         for package, executable, nice in nodes:
-            log_path = self._dir / f"{package}.{executable}.log"
             try:
                 cmd = [str(resolve_executable(package, executable))]
-                with open(log_path, "wb") as log:
-                    proc = subprocess.Popen(
-                        cmd, env=env, stdin=subprocess.PIPE, stdout=log,
-                        stderr=subprocess.STDOUT, start_new_session=True,
-                        preexec_fn=_child_setup(int(nice)),
-                    )  # fmt: skip
+                log = tempfile.TemporaryFile()  # noqa: SIM115 - closed by discard() or the node
+                proc = subprocess.Popen(
+                    cmd, env=env, stdin=subprocess.PIPE, stdout=log, stderr=subprocess.STDOUT,
+                    start_new_session=True, preexec_fn=_child_setup(int(nice)),
+                )  # fmt: skip
             except (LaunchError, OSError):
                 continue
-            self._waiting[(package, executable)] = WarmProcess(proc, log_path, int(nice))
+            self._waiting[(package, executable)] = WarmProcess(proc, log, int(nice))
 
     def take(self, package: str, executable: str, nice: int) -> WarmProcess | None:
         """The waiting process of ``package``/``executable`` started with ``nice``, or None
         (none, another niceness, or it has exited)."""
         warm = self._waiting.get((package, executable))
-        if warm is None or warm.nice != int(nice) or warm.proc.poll() is not None:
+        if warm is None or warm.nice != int(nice):
             return None
         del self._waiting[(package, executable)]
+        if warm.proc.poll() is not None:  # it died loading: a cold start says why
+            warm.discard()
+            return None
         return warm
 
     def close(self) -> None:
-        """Kill the processes no run took, and remove their logs."""
-        for warm in self._waiting.values():
-            with contextlib.suppress(ProcessLookupError):
-                os.killpg(warm.proc.pid, signal.SIGKILL)
-            if warm.proc.stdin is not None:
-                with contextlib.suppress(OSError):
-                    warm.proc.stdin.close()
-            warm.proc.wait()
-        self._waiting.clear()
-        shutil.rmtree(self._dir, ignore_errors=True)
+        """Kill the processes no run took."""
+        while self._waiting:
+            self._waiting.popitem()[1].discard()
 
     def __enter__(self) -> WarmPool:
         return self
