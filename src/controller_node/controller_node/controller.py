@@ -115,15 +115,9 @@ class ControllerNode(Node):
         self._f_body_hz, self._f_travel_hz = p["estimator.f_body_hz"], p["estimator.f_travel_hz"]
         self._wait_subscribers, self._wait_timeout_s = p["wait_subscribers"], p["wait_timeout_s"]
         fallback = {key: p[f"vehicle.{key}"] for key in FALLBACK_DEFAULTS}
-        self.law = resolve_law(self, p["controller"], fallback, p["vehicle_info_timeout_s"], stop)
-        self._law_id = int(self.law.law_id)
-        self._gains = np.ascontiguousarray(self.law.gains, dtype=np.float64)
-
-        self._spec = self.law.spec()
-        self._coef = np.zeros(MAX_CORNERS)
-        self._force = np.zeros(MAX_CORNERS)
-        self._meas = np.zeros((MAX_CORNERS, laws.N_MEAS))
-        self._memory = np.zeros((MAX_CORNERS, laws.N_MEMORY))
+        self._take_law(
+            resolve_law(self, p["controller"], fallback, p["vehicle_info_timeout_s"], stop)
+        )
         self._n = -1  # no state seen yet
         self._meas_n = self._meas[:0]
         self._memory_n = self._memory[:0]
@@ -180,6 +174,17 @@ class ControllerNode(Node):
         est = self._estimator.update(acc_b[:n], trav[:n], acc_w[:n])
         self._meas[:n] = est
         self._answer(step, t, n, sec, nsec)
+
+    def _take_law(self, law) -> None:
+        """The law, its compiled call's id and gains, and the scratch arrays of that call."""
+        self.law = law
+        self._law_id = int(law.law_id)
+        self._gains = np.ascontiguousarray(law.gains, dtype=np.float64)
+        self._spec = law.spec()
+        self._coef = np.zeros(MAX_CORNERS)
+        self._force = np.zeros(MAX_CORNERS)
+        self._meas = np.zeros((MAX_CORNERS, laws.N_MEAS))
+        self._memory = np.zeros((MAX_CORNERS, laws.N_MEMORY))
 
     def _init_wire(self) -> None:
         """Offsets of the fields read from states' CDR bytes, and the command's encoder.
@@ -383,13 +388,8 @@ def preload() -> None:
 
     from .spec import parse_controller_spec
 
-    law = parse_controller_spec("passive", FALLBACK_DEFAULTS)
-    spare = SimpleNamespace(
-        _spec=law.spec(), _law_id=int(law.law_id), _use_sensors=False,
-        _gains=np.ascontiguousarray(law.gains, dtype=np.float64),
-        _meas=np.zeros((MAX_CORNERS, laws.N_MEAS)), _memory=np.zeros((MAX_CORNERS, laws.N_MEMORY)),
-        _coef=np.zeros(MAX_CORNERS), _force=np.zeros(MAX_CORNERS),
-    )  # fmt: skip
+    spare = SimpleNamespace(_use_sensors=False)
+    ControllerNode._take_law(spare, parse_controller_spec("passive", FALLBACK_DEFAULTS))
     ControllerNode._init_wire(spare)
     ControllerNode._warm_up(spare)
 

@@ -454,18 +454,6 @@ def _prepare(args: argparse.Namespace, plan: dict[str, Any], log_dir: Path):
     return nodes, sim_node, server, critical_cpus, params_file
 
 
-def _finish(proc, timeout_s: float = 10.0) -> None:
-    """Wait for a helper process (the shared-memory clean), at most ``timeout_s``."""
-    import subprocess
-
-    if proc is not None:
-        try:
-            proc.wait(timeout_s)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
-
-
 def _preload_summary(started: Path) -> None:
     """Import the run summary's modules (scipy's signal processing for the ISO 2631 metrics)
     in a background thread at the lowest CPU priority once ``started`` (the sim node's pid
@@ -496,6 +484,7 @@ def _run(args: argparse.Namespace, cleaner, warm) -> int:
     from suspension_sim.rig.launcher import (
         LaunchError,
         ProcessGroup,
+        finish_helper,
         node_environment,
         reserve_domain_id,
     )
@@ -503,11 +492,11 @@ def _run(args: argparse.Namespace, cleaner, warm) -> int:
     try:
         plan = build_plan(args)
     except BaseException:
-        _finish(cleaner)
+        finish_helper(cleaner)
         raise
     out: Path = plan["out"]
     if out.exists():
-        _finish(cleaner)
+        finish_helper(cleaner)
         raise ValueError(f"--out: {str(out)!r} exists already (choose a new bag path)")
     # the DDS settings are part of the run (they change its timing, not its states)
     try:
@@ -547,7 +536,7 @@ def _run(args: argparse.Namespace, cleaner, warm) -> int:
                 log_dir=log_dir / "ros",
             )  # fmt: skip
             say(f"ridelab run: ROS_DOMAIN_ID={domain_id}, logs in {log_dir}")
-            _finish(cleaner)
+            finish_helper(cleaner)
             from suspension_sim.metrics.record import MIN_DURATION_S
 
             if not 0 < float(args.duration) < MIN_DURATION_S:  # else no ISO 2631 summary

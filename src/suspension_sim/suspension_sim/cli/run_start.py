@@ -56,11 +56,12 @@ def start_early(argv: list[str]) -> None:
 def close_early() -> None:
     """Kill what :func:`start_early` started and the run did not take (a refused command
     line)."""
+    from suspension_sim.rig.launcher import finish_helper
+
     while _EARLY:
         cleaner, warm = _EARLY.pop()
         warm.close()
-        if cleaner is not None:
-            cleaner.wait()
+        finish_helper(cleaner)
 
 
 def take_early(args: argparse.Namespace):

@@ -729,7 +729,8 @@ def preload() -> None:
     from suspension_sim.control.gate import CommandGate, GateConfig
     from suspension_sim.model.sim_core import SimCore
 
-    core = SimCore.from_spec(PARAMETERS[0].default, speed_mps=20.0, dt_s=0.001)
+    vehicle = next(p.default for p in PARAMETERS if p.name == "vehicle")
+    core = SimCore.from_spec(vehicle, speed_mps=20.0, dt_s=0.001)
     core.warm_up(FixedLayoutCodec(VehicleState))
     c_max = tuple(float(c) for c in core.corner_c_max_nspm())
     CommandGate(GateConfig(dt_s=0.001, c_max_nspm=c_max)).warm_up()

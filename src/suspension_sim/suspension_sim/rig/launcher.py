@@ -377,6 +377,17 @@ def node_environment(
     return env
 
 
+def finish_helper(proc: subprocess.Popen | None, timeout_s: float = 10.0) -> None:
+    """Wait for a helper process (the shared-memory clean), at most ``timeout_s``, then
+    kill it."""
+    if proc is not None:
+        try:
+            proc.wait(timeout_s)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+
+
 def clean_shared_memory() -> subprocess.Popen | None:
     """Start ``fastdds shm clean``: removes the shared-memory segments and ports in
     ``/dev/shm`` of Fast DDS participants that are gone (a killed node leaves them; live
