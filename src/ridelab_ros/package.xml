@@ -10,6 +10,8 @@
   <exec_depend>rclpy</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <!-- numba_import: numba for the nodes that run kernels -->
+  <exec_depend>python3-numba</exec_depend>
   <!-- entry_scripts: the develop command of the node packages' setup.py -->
   <build_export_depend>python3-setuptools</build_export_depend>
 

@@ -45,6 +45,9 @@ NODES = {
     ("road_publisher", "road_node"): "road_publisher.road_node",
 }
 
+#: The node executables that run numba kernels (see :mod:`ridelab_ros.numba_import`).
+NUMBA_NODES = frozenset({("suspension_sim", "sim_node"), ("controller_node", "controller")})
+
 
 def is_node_process(argv: list[str] | None = None) -> bool:
     """Whether this process runs a ridelab node: ``argv`` (default ``sys.orig_argv``) names
@@ -87,11 +90,16 @@ def install() -> bool:
 
 def node_main(package: str, executable: str) -> None:
     """The body of a node's entry script ``lib/<package>/<executable>``: the handlers (again,
-    whatever the script was called as) and the collector off, as :func:`install`, then the
-    node module of :data:`NODES` and its ``main()``, whose return value is the exit code."""
+    whatever the script was called as) and the collector off, as :func:`install`, numba for
+    the :data:`NUMBA_NODES`, then the node module of :data:`NODES` and its ``main()``, whose
+    return value is the exit code."""
     _handle()
     gc.disable()
     module = NODES[(package, executable)]
+    if (package, executable) in NUMBA_NODES:
+        from ridelab_ros.numba_import import import_numba
+
+        import_numba()
     __import__(module)
     sys.exit(sys.modules[module].main())
 
