@@ -85,9 +85,7 @@ def test_shared_memory_of_dead_participants_is_cleaned_and_live_ones_kept():
     dead, dead_lock, _ = _fake_segment(live=False)
     live, live_lock, fd = _fake_segment(live=True)
     try:
-        proc = launcher.clean_shared_memory()
-        assert proc is not None, "the venv's fastdds tool is missing"
-        assert proc.wait(60) == 0
+        assert launcher.clean_shared_memory(), "the venv's fastdds tool is missing"
         assert not dead.exists() and not dead_lock.exists()
         assert live.exists() and live_lock.exists()
     finally:

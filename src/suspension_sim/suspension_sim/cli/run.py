@@ -475,28 +475,22 @@ def _preload_summary(started: Path) -> None:
 def run(args: argparse.Namespace) -> int:
     from suspension_sim.cli.run_start import take_early
 
-    cleaner, warm = take_early(args)
+    warm = take_early(args)
     with warm:  # the nodes load while the plan is made
-        return _run(args, cleaner, warm)
+        return _run(args, warm)
 
 
-def _run(args: argparse.Namespace, cleaner, warm) -> int:
+def _run(args: argparse.Namespace, warm) -> int:
     from suspension_sim.rig.launcher import (
         LaunchError,
         ProcessGroup,
-        finish_helper,
         node_environment,
         reserve_domain_id,
     )
 
-    try:
-        plan = build_plan(args)
-    except BaseException:
-        finish_helper(cleaner)
-        raise
+    plan = build_plan(args)
     out: Path = plan["out"]
     if out.exists():
-        finish_helper(cleaner)
         raise ValueError(f"--out: {str(out)!r} exists already (choose a new bag path)")
     # the DDS settings are part of the run (they change its timing, not its states)
     try:
@@ -536,7 +530,6 @@ def _run(args: argparse.Namespace, cleaner, warm) -> int:
                 log_dir=log_dir / "ros",
             )  # fmt: skip
             say(f"ridelab run: ROS_DOMAIN_ID={domain_id}, logs in {log_dir}")
-            finish_helper(cleaner)
             from suspension_sim.metrics.record import MIN_DURATION_S
 
             if not 0 < float(args.duration) < MIN_DURATION_S:  # else no ISO 2631 summary

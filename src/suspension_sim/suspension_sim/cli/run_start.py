@@ -1,6 +1,6 @@
 """What ``ridelab run`` starts before it has parsed its options: the nodes' processes
-(:mod:`suspension_sim.rig.warm_pool`) and the shared-memory clean, so that they load while
-the command line is parsed and the run is planned (docs/startup.md)."""
+(:mod:`suspension_sim.rig.warm_pool`), after the shared-memory clean, so that they load
+while the command line is parsed and the run is planned (docs/startup.md)."""
 
 from __future__ import annotations
 
@@ -27,7 +27,7 @@ def _warm_nodes(args: argparse.Namespace) -> list[tuple[str, str, int]]:
 
 
 def start_early(argv: list[str]) -> None:
-    """Start the run's node processes (:func:`_warm_nodes`) and the shared-memory clean
+    """Clean the shared memory and start the run's node processes (:func:`_warm_nodes`)
     before the command line is parsed: ``main`` calls it for ``ridelab run`` with its raw
     arguments, which name the same nodes (``--controller-command``, ``--mode free``). A
     guess that is wrong costs nothing but the processes: the run starts what is missing
@@ -45,31 +45,28 @@ def start_early(argv: list[str]) -> None:
         road=value.get("--road", ""),
     )
     try:
-        cleaner = clean_shared_memory()
+        clean_shared_memory()
     except OSError:
-        return  # the run starts it again, and says what is wrong
+        return  # the run cleans again, and says what is wrong
     warm = WarmPool()
-    _EARLY.append((cleaner, warm))  # before any node starts: close_early finds them all
+    _EARLY.append(warm)  # before any node starts: close_early finds them all
     warm.start(_warm_nodes(guess))
 
 
 def close_early() -> None:
     """Kill what :func:`start_early` started and the run did not take (a refused command
     line)."""
-    from suspension_sim.rig.launcher import finish_helper
-
     while _EARLY:
-        cleaner, warm = _EARLY.pop()
-        warm.close()
-        finish_helper(cleaner)
+        _EARLY.pop().close()
 
 
 def take_early(args: argparse.Namespace):
-    """``(cleaner, warm pool)`` of the run of ``args``: those :func:`start_early` started, or
-    new ones (``run`` called from Python)."""
+    """The warm pool of the run of ``args``: the one :func:`start_early` started, or a new
+    one after a shared-memory clean (``run`` called from Python)."""
     from suspension_sim.rig.launcher import clean_shared_memory
     from suspension_sim.rig.warm_pool import WarmPool
 
     if _EARLY:
         return _EARLY.pop()
-    return clean_shared_memory(), WarmPool(_warm_nodes(args))
+    clean_shared_memory()
+    return WarmPool(_warm_nodes(args))

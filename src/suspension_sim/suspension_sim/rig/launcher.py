@@ -22,6 +22,8 @@ from __future__ import annotations
 
 import contextlib
 import fcntl
+import importlib.util
+import io
 import json
 import os
 import random
@@ -37,9 +39,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO, TYPE_CHECKING, Any
 
-import yaml
 from ridelab_ros.early_exit import NODES
 from ridelab_ros.realtime import CPUS_VAR
+
+from suspension_sim import yaml_text
 
 # LaunchError and resolve_executable are part of the launcher's API
 from suspension_sim.rig.spawn import LaunchError, _child_setup, resolve_executable
@@ -109,7 +112,7 @@ def write_params_file(path: Path, nodes: Sequence[NodeSpec], extra: Mapping | No
     for key, value in (extra or {}).items():
         params = (value or {}).get("ros__parameters", {})
         data.setdefault(key, {"ros__parameters": {}})["ros__parameters"].update(params)
-    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    path.write_text(yaml_text.dump(data, block=False))
     return path
 
 
@@ -377,31 +380,24 @@ def node_environment(
     return env
 
 
-def finish_helper(proc: subprocess.Popen | None, timeout_s: float = 10.0) -> None:
-    """Wait for a helper process (the shared-memory clean), at most ``timeout_s``, then
-    kill it."""
-    if proc is not None:
-        try:
-            proc.wait(timeout_s)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
+def clean_shared_memory() -> bool:
+    """Remove the shared-memory segments and ports in ``/dev/shm`` of Fast DDS participants
+    that are gone (a killed node leaves them; live ones hold a lock on theirs and are kept),
+    with the ``Clean`` command of the ``fastdds shm clean`` tool run in this process. Call
+    it before the nodes start. Returns False when the venv has no ``fastdds`` tool.
 
-
-def clean_shared_memory() -> subprocess.Popen | None:
-    """Start ``fastdds shm clean``: removes the shared-memory segments and ports in
-    ``/dev/shm`` of Fast DDS participants that are gone (a killed node leaves them; live
-    ones hold a lock on theirs and are kept). Returns the process to wait for before the
-    nodes start (None when the venv has no ``fastdds`` tool)."""
+    In this process the clean takes milliseconds; as its own process it cost 0.28 CPU s in
+    every run, while the nodes load."""
     tool = shutil.which("fastdds") or str(Path(sys.executable).parent / "fastdds")
-    if not os.access(tool, os.X_OK):
-        return None
-    script = Path(tool).resolve().parent.parent / "tools" / "fastdds" / "fastdds.py"
-    cmd = [sys.executable, str(script)] if script.is_file() else [tool]
-    return subprocess.Popen(
-        [*cmd, "shm", "clean"], stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
-    )  # fmt: skip
+    script = Path(tool).resolve().parent.parent / "tools" / "fastdds" / "shm" / "clean.py"
+    spec = importlib.util.spec_from_file_location("_fastdds_shm_clean", script)
+    if not script.is_file() or spec is None or spec.loader is None:
+        return False
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    with contextlib.redirect_stdout(io.StringIO()):  # its counts
+        module.Clean().run(False)
+    return True
 
 
 #: Nodes whose last messages (the controller's commands, relayed by the fault injector)
