@@ -87,4 +87,3 @@ def test_platform_name_is_platform_platform_without_the_processor():
     if processor and platform.system() == "Linux":  # the field platform_name leaves out
         expected = expected.replace(f"-{processor}-", "-", 1)
     assert platform_name() == expected
-

@@ -53,8 +53,10 @@ def resolve_mcap(path: str | os.PathLike[str]) -> Path:
         if meta.is_file():
             import yaml
 
+            from suspension_sim import yaml_text
+
             try:
-                info = yaml.safe_load(meta.read_text())["rosbag2_bagfile_information"]
+                info = yaml_text.load(meta.read_text())["rosbag2_bagfile_information"]
                 candidates = [p / rel for rel in info.get("relative_file_paths", [])]
             except (yaml.YAMLError, KeyError, TypeError) as exc:
                 raise BagError(f"bag {str(meta)!r}: not a rosbag2 metadata.yaml ({exc})") from exc
@@ -90,12 +92,12 @@ def check_finished(mcap_path: Path) -> None:
 
 def parse_channel_qos(channel: Any) -> list[dict[str, Any]]:
     """The ``offered_qos_profiles`` of an MCAP channel as a list of dicts."""
-    import yaml
+    from suspension_sim import yaml_text
 
     text = channel.metadata.get("offered_qos_profiles", "")
     if not text:
         return []
-    data = yaml.safe_load(text)
+    data = yaml_text.load(text)
     return list(data) if isinstance(data, list) else []
 
 

@@ -66,16 +66,27 @@ def _qos_list(qos: Any) -> list[dict[str, Any]]:
 
 
 def _yaml_dump(data: Any) -> str:
-    import yaml
+    from suspension_sim import yaml_text
 
-    return yaml.safe_dump(data, sort_keys=False, default_flow_style=False)
+    return yaml_text.dump(data)
+
+
+def platform_name() -> str:
+    """``platform.platform()`` on Linux, without the processor field: Python reads that
+    from a ``uname -p`` subprocess (40 ms of the recorder's start-up), and on Linux it is
+    blank or the machine again. Elsewhere, ``platform.platform()``."""
+    if not hasattr(os, "confstr") or platform.system() != "Linux":
+        return platform.platform()
+    u = os.uname()
+    libc = "".join(platform.libc_ver())  # from confstr: no file read
+    return "-".join([u.sysname, u.release, u.machine] + (["with", libc] if libc else []))
 
 
 def software_versions() -> dict[str, str]:
     """Versions of the software that matters for reproducing a run."""
     from importlib.metadata import PackageNotFoundError, version
 
-    out = {"python": platform.python_version(), "platform": platform.platform()}
+    out = {"python": platform.python_version(), "platform": platform_name()}
     for dist in ("numpy", "scipy", "numba", "mcap", "rosbags", "ros-rclpy"):
         try:
             out[dist] = version(dist)

@@ -65,9 +65,12 @@ def load_config(config_json: str, config_file: str) -> dict[str, Any]:
             raise ValueError(f"parameter 'config_file': {config_file!r} does not exist")
         import yaml
 
-        try:
-            data = yaml.safe_load(path.read_text())  # YAML is a superset of JSON
-        except yaml.YAMLError as exc:
+        from suspension_sim import yaml_text
+
+        text = path.read_text()
+        try:  # YAML is a superset of JSON; ridelab run writes JSON, which json reads 10x faster
+            data = json.loads(text) if path.suffix == ".json" else yaml_text.load(text)
+        except (json.JSONDecodeError, yaml.YAMLError) as exc:
             raise ValueError(f"parameter 'config_file': {config_file!r} is not YAML/JSON") from exc
         if not isinstance(data, dict):
             raise ValueError(f"parameter 'config_file': {config_file!r} must hold a mapping")
