@@ -186,7 +186,7 @@ def test_realtime_run_records_its_timing(tmp_path):
     # a 0.5 s watchdog: this test is about the timing record, and on a loaded machine the
     # default 20 ms one can trip (a real fail-safe, exit 3; docs/hil.md, fault contract)
     out, r = run_rig(
-        tmp_path, "rt", 84, "--mode", "realtime", "--duration", "10", "--command-timeout", "0.5",
+        tmp_path, "rt", 84, "--mode", "realtime", "--duration", "10", "--watchdog-timeout", "0.5",
         timeout=240,
     )  # fmt: skip
     assert r.returncode == 0, r.stderr
