@@ -1,5 +1,5 @@
 """What the rig's start-up leaves out gives the same results: numba without coverage and its
-BLAS probe (ridelab_ros.numba_import), libyaml for ridelab's own YAML (suspension_sim.yaml_text)
+BLAS probe (ridelab_ros.lean_imports), libyaml for ridelab's own YAML (suspension_sim.yaml_text)
 and the platform string without ``uname -p`` (suspension_sim.bag.writer.platform_name)."""
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ import yaml
 
 NUMBA_IMPORT = """
 import json, sys
-from ridelab_ros.numba_import import import_numba
+from ridelab_ros.lean_imports import import_numba
 import_numba()
 import numba
 import numpy as np
@@ -24,7 +24,7 @@ from numba.np import linalg
 def dot(a, b):
     return a @ b
 
-left = {"coverage": "coverage" in sys.modules, "scipy.linalg": "scipy.linalg" in sys.modules}
+left = {m: m in sys.modules for m in ("coverage", "cffi", "scipy.linalg")}
 a = np.arange(4.0).reshape(2, 2)
 product = dot(a, a).tolist()  # numba's BLAS call imports scipy's cython_blas itself
 import coverage  # a later import works
@@ -41,15 +41,37 @@ def test_numba_for_a_node_leaves_out_coverage_and_the_blas_probe_and_still_calls
     assert r.returncode == 0, r.stderr
     out = json.loads(r.stdout.splitlines()[-1])
     assert out == {
-        "coverage": False, "scipy.linalg": False, "product": [[2.0, 3.0], [6.0, 11.0]],
-        "blas": True, "coverage_after": True,
+        "coverage": False, "cffi": False, "scipy.linalg": False,
+        "product": [[2.0, 3.0], [6.0, 11.0]], "blas": True, "coverage_after": True,
     }  # fmt: skip
+
+
+ROSIDL_RUNTIME = """
+import json, sys
+from ridelab_ros.lean_imports import import_rosidl_runtime
+import_rosidl_runtime()
+from rclpy.serialization import deserialize_message, serialize_message
+from std_msgs.msg import Float64
+left = [m for m in ("rosidl_generator_py.generate_py_impl", "lark", "em") if m in sys.modules]
+value = deserialize_message(serialize_message(Float64(data=2.5)), Float64).data
+from rosidl_generator_py import generate_py_impl  # a later import works
+generator = hasattr(generate_py_impl, "generate_py")
+print(json.dumps({"left": left, "value": value, "generator": generator}))
+"""
+
+
+def test_message_type_support_without_the_python_code_generator():
+    r = subprocess.run(
+        [sys.executable, "-c", ROSIDL_RUNTIME], capture_output=True, text=True, timeout=600
+    )
+    assert r.returncode == 0, r.stderr
+    assert json.loads(r.stdout.splitlines()[-1]) == {"left": [], "value": 2.5, "generator": True}
 
 
 def test_numba_import_keeps_a_running_coverage():
     """A process measured by coverage has it imported before numba: numba still sees it."""
     code = (
-        "import sys, coverage\nfrom ridelab_ros.numba_import import import_numba\n"
+        "import sys, coverage\nfrom ridelab_ros.lean_imports import import_numba\n"
         "import_numba()\nfrom numba.misc import coverage_support\n"
         "print(coverage_support.coverage_available)"
     )

@@ -10,8 +10,9 @@
   <exec_depend>rclpy</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
-  <!-- numba_import: numba for the nodes that run kernels -->
+  <!-- lean_imports: numba and rosidl_generator_py for the nodes -->
   <exec_depend>python3-numba</exec_depend>
+  <exec_depend>rosidl_generator_py</exec_depend>
   <!-- entry_scripts: the develop command of the node packages' setup.py -->
   <build_export_depend>python3-setuptools</build_export_depend>
 

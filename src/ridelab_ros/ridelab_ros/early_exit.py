@@ -45,7 +45,7 @@ NODES = {
     ("road_publisher", "road_node"): "road_publisher.road_node",
 }
 
-#: The node executables that run numba kernels (see :mod:`ridelab_ros.numba_import`).
+#: The node executables that run numba kernels (see :mod:`ridelab_ros.lean_imports`).
 NUMBA_NODES = frozenset({("suspension_sim", "sim_node"), ("controller_node", "controller")})
 
 
@@ -90,16 +90,17 @@ def install() -> bool:
 
 def node_main(package: str, executable: str) -> None:
     """The body of a node's entry script ``lib/<package>/<executable>``: the handlers (again,
-    whatever the script was called as) and the collector off, as :func:`install`, numba for
-    the :data:`NUMBA_NODES`, then the node module of :data:`NODES` and its ``main()``, whose
-    return value is the exit code."""
+    whatever the script was called as) and the collector off, as :func:`install`, the lean
+    imports of :mod:`ridelab_ros.lean_imports`, then the node module of :data:`NODES` and its
+    ``main()``, whose return value is the exit code."""
     _handle()
     gc.disable()
     module = NODES[(package, executable)]
-    if (package, executable) in NUMBA_NODES:
-        from ridelab_ros.numba_import import import_numba
+    from ridelab_ros import lean_imports
 
-        import_numba()
+    lean_imports.import_rosidl_runtime()
+    if (package, executable) in NUMBA_NODES:
+        lean_imports.import_numba()
     __import__(module)
     sys.exit(sys.modules[module].main())
 
