@@ -42,8 +42,6 @@ from typing import IO, TYPE_CHECKING, Any
 from ridelab_ros.early_exit import NODES
 from ridelab_ros.realtime import CPUS_VAR
 
-from suspension_sim import yaml_text
-
 # LaunchError and resolve_executable are part of the launcher's API
 from suspension_sim.rig.spawn import LaunchError, _child_setup, resolve_executable
 
@@ -112,6 +110,8 @@ def write_params_file(path: Path, nodes: Sequence[NodeSpec], extra: Mapping | No
     for key, value in (extra or {}).items():
         params = (value or {}).get("ros__parameters", {})
         data.setdefault(key, {"ros__parameters": {}})["ros__parameters"].update(params)
+    from suspension_sim import yaml_text  # not before the nodes start (cli.run_start)
+
     path.write_text(yaml_text.dump(data, block=False))
     return path
 
