@@ -355,3 +355,26 @@ def test_fields_read_from_cdr_bytes_equal_decoded(tmp_path: Path, frame_ids) -> 
         assert np.array_equal(cols[name], ref[name]), name
     assert b.topics["/c"].fields(["state_step"])["state_step"].tolist() == [10, 11, 12]
     assert b.topics["/g"].fields(["sequence"])["sequence"].tolist() == [5, 6, 7]
+
+
+def test_the_rig_types_parsed_ahead_are_those_a_rig_bag_holds(tmp_path: Path) -> None:
+    """``ridelab run`` parses the rig's message definitions while the run goes on
+    (``warm_rig_types``); reading a bag the recorder's way then parses none again."""
+    from ridelab_ros.topics import TOPICS
+    from suspension_sim.bag import schema
+    from suspension_sim.bag.reader import read_bag
+    from suspension_sim.bag.writer import BagWriter
+
+    schema._types_from_msg.cache_clear()
+    schema.warm_rig_types(sorted({t.type for t in TOPICS.values()}))
+    parsed = schema._types_from_msg.cache_info().misses
+    assert parsed >= len({t.type for t in TOPICS.values()})
+    out = tmp_path / "bag"
+    with BagWriter(out, {}) as bag:
+        for name, topic in TOPICS.items():
+            bag.add_topic(name, topic.type)  # as the recorder does
+        for name, msg in sample_messages():
+            bag.write(name, msg, log_time_ns=1)
+    assert read_bag(out).messages("/vehicle/state")
+    info = schema._types_from_msg.cache_info()
+    assert info.misses == parsed and info.hits > 0

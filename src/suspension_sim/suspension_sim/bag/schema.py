@@ -224,7 +224,7 @@ def typestore_for(schemas: dict[str, str], typestore: Any = None) -> Any:
     typestore : rosbags Typestore, optional
         Register into this one instead of a new empty store.
     """
-    from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+    from rosbags.typesys import Stores, get_typestore
 
     store = get_typestore(Stores.EMPTY) if typestore is None else typestore
     for type_name, text in schemas.items():
@@ -233,9 +233,24 @@ def typestore_for(schemas: dict[str, str], typestore: Any = None) -> Any:
         types: dict[str, Any] = {}
         for name, msg_text in split_definition(type_name, text).items():
             if name not in store.fielddefs:
-                types.update(get_types_from_msg(msg_text, name))
+                types.update(_types_from_msg(msg_text, name))
         store.register(types)
     return store
+
+
+@functools.cache
+def _types_from_msg(msg_text: str, name: str) -> dict[str, Any]:
+    """``rosbags``' parse of one message definition (4 ms each), once per process: a run's
+    summary reads the types that :func:`warm_rig_types` parsed while the run went on."""
+    from rosbags.typesys import get_types_from_msg
+
+    return get_types_from_msg(msg_text, name)
+
+
+def warm_rig_types(type_names: list[str]) -> None:
+    """Parse the definitions of ``type_names`` as the recorder writes them into a bag
+    (:func:`full_definition`), so that :func:`typestore_for` of a rig bag finds them."""
+    typestore_for({t: full_definition(normalize_type_name(t)) for t in type_names})
 
 
 _NUMPY_DTYPES = {

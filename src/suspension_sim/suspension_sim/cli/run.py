@@ -454,11 +454,12 @@ def _prepare(args: argparse.Namespace, plan: dict[str, Any], log_dir: Path):
     return nodes, sim_node, server, critical_cpus, params_file
 
 
-def _preload_summary(started: Path) -> None:
-    """Import the run summary's modules (scipy's signal processing for the ISO 2631 metrics)
-    in a background thread at the lowest CPU priority once ``started`` (the sim node's pid
-    file) exists: the process waits for the sim node anyway, and the summary no longer pays
-    the imports after the run."""
+def _preload_summary(started: Path, iso_window: bool) -> None:
+    """Load what the run summary needs in a background thread at the lowest CPU priority,
+    once ``started`` (the sim node's pid file) exists: the process waits for the nodes
+    anyway, and the summary no longer pays it after the run. That is its modules (with
+    ``iso_window``, scipy's signal processing for the ISO 2631 metrics) and the parsed
+    definitions of the rig's message types (0.05 s of the bag's reading)."""
     import threading
 
     def load() -> None:
@@ -466,8 +467,15 @@ def _preload_summary(started: Path) -> None:
         deadline = time.monotonic() + 60.0
         while not started.exists() and time.monotonic() < deadline:
             time.sleep(0.02)  # the nodes are being started: leave the interpreter to that
-        import suspension_sim.metrics.score  # noqa: F401
+        from ridelab_ros.topics import TOPICS
+
+        import suspension_sim.bag.reader  # noqa: F401
         import suspension_sim.report.summary  # noqa: F401
+        from suspension_sim.bag.schema import warm_rig_types
+
+        warm_rig_types(sorted({t.type for t in TOPICS.values()}))
+        if iso_window:
+            import suspension_sim.metrics.score  # noqa: F401
 
     threading.Thread(target=load, name="preload-summary", daemon=True).start()
 
@@ -532,8 +540,8 @@ def _run(args: argparse.Namespace, warm) -> int:
             say(f"ridelab run: ROS_DOMAIN_ID={domain_id}, logs in {log_dir}")
             from suspension_sim.metrics.record import MIN_DURATION_S
 
-            if not 0 < float(args.duration) < MIN_DURATION_S:  # else no ISO 2631 summary
-                _preload_summary(log_dir / f"{sim_node.name}.pid")
+            iso_window = not 0 < float(args.duration) < MIN_DURATION_S  # ISO 2631 summary
+            _preload_summary(log_dir / f"{sim_node.name}.pid", iso_window)
             with ProcessGroup(env, log_dir, params_file, warm) as group:
                 supervisor = _run_nodes(group, nodes, sim_node, args, plan, critical_cpus, _stopped)
         finished = True
