@@ -109,3 +109,25 @@ def test_platform_name_is_platform_platform_without_the_processor():
     if processor and platform.system() == "Linux":  # the field platform_name leaves out
         expected = expected.replace(f"-{processor}-", "-", 1)
     assert platform_name() == expected
+
+
+LOG_CALLER = """
+import inspect, sys
+from ridelab_ros.lean_imports import log_callers_without_source
+log_callers_without_source()
+from rclpy.impl import rcutils_logger
+def where():
+    return rcutils_logger.CallerId()  # line 7
+caller = where()
+frame = inspect.getframeinfo(inspect.currentframe(), context=0)
+print(caller.function_name, caller.line_number, caller.file_path == frame.filename,
+      rcutils_logger.inspect.getframeinfo(inspect.currentframe()).code_context)
+"""
+
+
+def test_rclpy_log_callers_are_found_without_reading_source(tmp_path):
+    script = tmp_path / "log_caller.py"
+    script.write_text(LOG_CALLER)
+    r = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.split() == ["where", "7", "True", "None"]

@@ -99,6 +99,7 @@ def node_main(package: str, executable: str) -> None:
     from ridelab_ros import lean_imports
 
     lean_imports.import_rosidl_runtime()
+    lean_imports.log_callers_without_source()
     if (package, executable) in NUMBA_NODES:
         lean_imports.import_numba()
     __import__(module)

@@ -17,16 +17,26 @@
   and numba's compiled BLAS calls import it themselves when they first run. numba's check of
   the LAPACK integer width is kept.
 
+* rclpy's logger finds the file of each log call's caller with ``inspect.getframeinfo``,
+  which also reads the source lines around the call; to find the source, the first call
+  maps every loaded module to its file (0.04 s in the sim node, at its first log line).
+  :func:`log_callers_without_source` gives rclpy's logger the same function without the
+  source lines, which it does not use: the same file, line and function.
+
 What is kept out is blocked only while these imports run: a later ``import coverage`` or
 ``import cffi`` works. :func:`ridelab_ros.early_exit.node_main` calls
-:func:`import_rosidl_runtime` for every node and :func:`import_numba` for the nodes that run
-compiled kernels (the sim node and the controller), before their modules are imported.
+:func:`import_rosidl_runtime` and :func:`log_callers_without_source` for every node and
+:func:`import_numba` for the nodes that run compiled kernels (the sim node and the
+controller), before their modules are imported.
 """
 
 from __future__ import annotations
 
 import contextlib
+import functools
+import inspect
 import sys
+import types
 from collections.abc import Iterator
 from importlib.util import find_spec
 
@@ -52,6 +62,18 @@ def import_rosidl_runtime() -> None:
         return
     with _kept_out("rosidl_generator_py.generate_py_impl"):
         import rosidl_generator_py  # noqa: F401
+
+
+def log_callers_without_source() -> None:
+    """rclpy's logger module sees an ``inspect`` whose ``getframeinfo`` has ``context=0``."""
+    from rclpy.impl import rcutils_logger
+
+    if getattr(rcutils_logger, "inspect", None) is not inspect:
+        return  # another rclpy, or done already
+    shim = types.ModuleType("inspect")
+    shim.__dict__.update(inspect.__dict__)
+    shim.getframeinfo = functools.partial(inspect.getframeinfo, context=0)
+    rcutils_logger.inspect = shim
 
 
 def import_numba() -> None:
