@@ -92,3 +92,37 @@ def test_shared_memory_of_dead_participants_is_cleaned_and_live_ones_kept():
         os.close(fd)
         for f in (dead, dead_lock, live, live_lock):
             f.unlink(missing_ok=True)
+
+
+def _fake_tool(tmp_path: Path, clean_py: str | None, script: str) -> None:
+    """A ``fastdds`` executable ``bin/fastdds`` (shell ``script``) with, unless None,
+    ``tools/fastdds/shm/clean.py`` beside it, as the venv lays them out."""
+    bin_dir = tmp_path / "bin"
+    bin_dir.mkdir()
+    tool = bin_dir / "fastdds"
+    tool.write_text(f"#!/bin/sh\n{script}\n")
+    tool.chmod(0o755)
+    if clean_py is not None:
+        shm = tmp_path / "tools" / "fastdds" / "shm"
+        shm.mkdir(parents=True)
+        (shm / "clean.py").write_text(clean_py)
+
+
+@pytest.mark.parametrize(
+    ("clean_py", "script", "ran"),
+    [
+        ("class Clean:\n    def run(self, force):\n        print('cleaned')\n", "exit 1", True),
+        ("class Clean:\n    def run(self, force):\n        raise RuntimeError('x')\n", "", False),
+        ("raise SyntaxError('another Fast DDS')\n", "", False),
+        (None, 'test "$1 $2" = "shm clean"', True),
+        (None, "exit 3", False),
+    ],
+    ids=["in-process", "clean-fails", "module-fails", "tool-process", "tool-fails"],
+)
+def test_the_shared_memory_clean_is_best_effort(
+    tmp_path, monkeypatch, capsys, clean_py, script, ran
+):
+    _fake_tool(tmp_path, clean_py, script)
+    monkeypatch.setattr(launcher.shutil, "which", lambda name: str(tmp_path / "bin" / name))
+    assert launcher.clean_shared_memory() is ran
+    assert capsys.readouterr().out == ""  # the tool's counts are not printed

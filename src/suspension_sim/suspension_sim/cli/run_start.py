@@ -44,10 +44,7 @@ def start_early(argv: list[str]) -> None:
         controller_command=any(a.startswith("--controller-command") for a in argv),
         road=value.get("--road", ""),
     )
-    try:
-        clean_shared_memory()
-    except OSError:
-        return  # the run cleans again, and says what is wrong
+    clean_shared_memory()
     warm = WarmPool()
     _EARLY.append(warm)  # before any node starts: close_early finds them all
     warm.start(_warm_nodes(guess))

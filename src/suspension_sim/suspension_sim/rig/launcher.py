@@ -382,22 +382,28 @@ def node_environment(
 
 def clean_shared_memory() -> bool:
     """Remove the shared-memory segments and ports in ``/dev/shm`` of Fast DDS participants
-    that are gone (a killed node leaves them; live ones hold a lock on theirs and are kept),
-    with the ``Clean`` command of the ``fastdds shm clean`` tool run in this process. Call
-    it before the nodes start. Returns False when the venv has no ``fastdds`` tool.
+    that are gone (a killed node leaves them; live ones hold a lock on theirs and are kept).
+    Call it before the nodes start. Best effort: returns whether a clean ran.
 
-    In this process the clean takes milliseconds; as its own process it cost 0.28 CPU s in
-    every run, while the nodes load."""
+    The ``Clean`` command of the ``fastdds shm clean`` tool runs in this process: it takes
+    milliseconds, where a process of its own costs 0.28 CPU s while the nodes load. A tool
+    without that module runs as its own process."""
     tool = shutil.which("fastdds") or str(Path(sys.executable).parent / "fastdds")
     script = Path(tool).resolve().parent.parent / "tools" / "fastdds" / "shm" / "clean.py"
-    spec = importlib.util.spec_from_file_location("_fastdds_shm_clean", script)
-    if not script.is_file() or spec is None or spec.loader is None:
+    try:
+        if script.is_file():
+            spec = importlib.util.spec_from_file_location("_fastdds_shm_clean", script)
+            module = importlib.util.module_from_spec(spec)
+            spec.loader.exec_module(module)
+            with contextlib.redirect_stdout(io.StringIO()):  # its counts
+                module.Clean().run(False)
+            return True
+        if os.access(tool, os.X_OK):
+            cmd = [tool, "shm", "clean"]
+            return subprocess.run(cmd, capture_output=True, timeout=10).returncode == 0
+    except Exception:  # another Fast DDS's tool, an unreadable /dev/shm: run without it
         return False
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    with contextlib.redirect_stdout(io.StringIO()):  # its counts
-        module.Clean().run(False)
-    return True
+    return False
 
 
 #: Nodes whose last messages (the controller's commands, relayed by the fault injector)
