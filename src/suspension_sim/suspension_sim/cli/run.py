@@ -11,6 +11,7 @@ the others are stopped (SIGINT, SIGTERM, SIGKILL) and the bag is scored.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import signal
@@ -459,7 +460,8 @@ def _preload_summary(started: Path, iso_window: bool) -> None:
     once ``started`` (the sim node's pid file) exists: the process waits for the nodes
     anyway, and the summary no longer pays it after the run. That is its modules (with
     ``iso_window``, scipy's signal processing for the ISO 2631 metrics) and the parsed
-    definitions of the rig's message types (0.05 s of the bag's reading)."""
+    definitions of the rig's message types (0.05 s of the bag's reading). Best effort: the
+    summary does what failed here again, and says what is wrong."""
     import threading
 
     def load() -> None:
@@ -477,7 +479,11 @@ def _preload_summary(started: Path, iso_window: bool) -> None:
         if iso_window:
             import suspension_sim.metrics.score  # noqa: F401
 
-    threading.Thread(target=load, name="preload-summary", daemon=True).start()
+    def load_quietly() -> None:
+        with contextlib.suppress(Exception):
+            load()
+
+    threading.Thread(target=load_quietly, name="preload-summary", daemon=True).start()
 
 
 def run(args: argparse.Namespace) -> int:
