@@ -10,7 +10,9 @@ import platform
 import subprocess
 import sys
 
+import pytest
 import yaml
+from ridelab_ros.early_exit import NUMBA_NODES
 
 NUMBA_IMPORT = """
 import json, sys
@@ -106,28 +108,65 @@ def test_platform_name_is_platform_platform_without_the_processor():
 
     expected = platform.platform()
     processor = platform.processor()
-    if processor and platform.system() == "Linux":  # the field platform_name leaves out
-        expected = expected.replace(f"-{processor}-", "-", 1)
+    if processor and processor != platform.machine() and platform.system() == "Linux":
+        expected = expected.replace(f"-{processor}-", "-", 1)  # the field left out
     assert platform_name() == expected
 
 
 LOG_CALLER = """
-import inspect, sys
+import inspect, json, sys
 from ridelab_ros.lean_imports import log_callers_without_source
 log_callers_without_source()
 from rclpy.impl import rcutils_logger
 def where():
-    return rcutils_logger.CallerId()  # line 7
-caller = where()
-frame = inspect.getframeinfo(inspect.currentframe(), context=0)
-print(caller.function_name, caller.line_number, caller.file_path == frame.filename,
-      rcutils_logger.inspect.getframeinfo(inspect.currentframe()).code_context)
+    full = inspect.getframeinfo(inspect.currentframe())  # with the source lines
+    return rcutils_logger.CallerId(), full
+caller, full = where()
+print(json.dumps({
+    "caller": [caller.file_path, caller.line_number, caller.function_name],
+    "full": [full.filename, full.lineno + 1, full.function],
+    "source_read_by_rclpy": rcutils_logger.inspect.getframeinfo(inspect.currentframe())[3],
+    "source_read_here": full.code_context is not None,
+}))
 """
 
 
 def test_rclpy_log_callers_are_found_without_reading_source(tmp_path):
+    """rclpy's CallerId names the same file, line and function as ``inspect.getframeinfo``
+    with its source lines (one line apart: the call below it)."""
     script = tmp_path / "log_caller.py"
     script.write_text(LOG_CALLER)
     r = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr
-    assert r.stdout.split() == ["where", "7", "True", "None"]
+    out = json.loads(r.stdout)
+    assert out["caller"] == out["full"] and out["caller"][1:] == [8, "where"]
+    assert out["source_read_by_rclpy"] is None and out["source_read_here"]
+
+
+NODE_MAIN = """
+import importlib, json, sys, types
+from ridelab_ros import early_exit
+key = (sys.argv[1], sys.argv[2])
+node_module = early_exit.NODES[key]
+def main():
+    importlib.import_module(node_module).preload()  # imports and numba's cached kernels
+    left = ("coverage", "cffi", "scipy.linalg", "lark", "rosidl_generator_py.generate_py_impl")
+    print(json.dumps({m: m in sys.modules for m in left}))
+    return 0
+probe = types.ModuleType("lean_probe")
+probe.main = main
+sys.modules["lean_probe"] = probe
+early_exit.NODES[key] = "lean_probe"  # node_main imports and runs it as the node's module
+early_exit.node_main(*key)
+"""
+
+
+@pytest.mark.parametrize("node", sorted(NUMBA_NODES), ids=lambda n: n[1])
+def test_a_numba_nodes_entry_leaves_out_what_it_does_not_use(node):
+    env = {k: v for k, v in os.environ.items() if not k.startswith("COVERAGE_")}
+    r = subprocess.run(
+        [sys.executable, "-c", NODE_MAIN, *node], env=env, capture_output=True, text=True,
+        timeout=900,
+    )  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    assert not any(json.loads(r.stdout.splitlines()[-1]).values()), r.stdout
