@@ -4,7 +4,10 @@ read and written with libyaml's parser and emitter when PyYAML has them.
 They give the same documents as PyYAML's pure-Python ``safe_load``/``safe_dump`` and take a
 fifth to a tenth of the time: a 1 s run's 14 kB ``metadata.yaml`` is written in 4 ms instead
 of 20 ms and read in 7 ms instead of 36 ms, twice per run (the recorder's close, the summary).
-User files (vehicles, problems, ``--params``) keep ``yaml.safe_load`` and its messages.
+The files users write for the CLI (vehicles, problems, ``--params``) keep ``yaml.safe_load``
+and its messages. The recorder reads its ``config_file`` with :func:`load`, or as JSON when
+its name ends in ``.json`` (what ``ridelab run`` writes; JSON numbers such as ``1e-05`` are
+then floats, where YAML 1.1 read them as strings).
 """
 
 from __future__ import annotations

@@ -241,7 +241,8 @@ def typestore_for(schemas: dict[str, str], typestore: Any = None) -> Any:
 @functools.cache
 def _types_from_msg(msg_text: str, name: str) -> dict[str, Any]:
     """``rosbags``' parse of one message definition (4 ms each), once per process: a run's
-    summary reads the types that :func:`warm_rig_types` parsed while the run went on."""
+    summary reads the types that :func:`warm_rig_types` parsed while the run went on. Every
+    caller gets the same dict: read it, do not change it."""
     from rosbags.typesys import get_types_from_msg
 
     return get_types_from_msg(msg_text, name)

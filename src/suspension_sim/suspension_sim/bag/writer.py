@@ -72,9 +72,11 @@ def _yaml_dump(data: Any) -> str:
 
 
 def platform_name() -> str:
-    """``platform.platform()`` on Linux, without the processor field: Python reads that
-    from a ``uname -p`` subprocess (40 ms of the recorder's start-up), and on Linux it is
-    blank or the machine again. Elsewhere, ``platform.platform()``."""
+    """The platform of the bag's software record: on Linux, ``platform.platform()``'s system,
+    release, machine and libc, without its processor field (which Python reads from a
+    ``uname -p`` subprocess: 40 ms of the recorder's start-up) and without its clean-up of
+    characters such as spaces, which Linux's fields do not hold. Elsewhere,
+    ``platform.platform()``."""
     if not hasattr(os, "confstr") or platform.system() != "Linux":
         return platform.platform()
     u = os.uname()
