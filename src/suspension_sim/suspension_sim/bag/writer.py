@@ -26,6 +26,7 @@ from typing import Any
 
 import numpy as np
 
+from suspension_sim import yaml_text
 from suspension_sim.bag.qos import qos_dict, qos_from_rclpy
 from suspension_sim.bag.schema import (
     full_definition,
@@ -65,19 +66,13 @@ def _qos_list(qos: Any) -> list[dict[str, Any]]:
     raise ValueError(f"qos: {qos!r} is not allowed (a dict, an rclpy QoSProfile or a list of them)")
 
 
-def _yaml_dump(data: Any) -> str:
-    from suspension_sim import yaml_text
-
-    return yaml_text.dump(data)
-
-
 def platform_name() -> str:
     """The platform of the bag's software record: on Linux, ``platform.platform()``'s system,
     release, machine and libc, without its processor field (which Python reads from a
     ``uname -p`` subprocess: 40 ms of the recorder's start-up) and without its clean-up of
     characters such as spaces, which Linux's fields do not hold. Elsewhere,
     ``platform.platform()``."""
-    if not hasattr(os, "confstr") or platform.system() != "Linux":
+    if platform.system() != "Linux":
         return platform.platform()
     u = os.uname()
     libc = "".join(platform.libc_ver())  # from confstr: no file read
@@ -408,7 +403,7 @@ class BagWriter:
                 )
             )
             self._schemas[topic.type_name] = schema_id
-        metadata = {"offered_qos_profiles": _yaml_dump(topic.qos)}
+        metadata = {"offered_qos_profiles": yaml_text.dump(topic.qos)}
         digest = _type_hash(topic.type_name)
         if digest:
             metadata["topic_type_hash"] = digest
@@ -595,7 +590,7 @@ class BagWriter:
             info = self.rosbag2_metadata()
             self._guard(
                 lambda: self._mcap.add_metadata(
-                    ROSBAG2_METADATA, {"serialized_metadata": _yaml_dump(info)}
+                    ROSBAG2_METADATA, {"serialized_metadata": yaml_text.dump(info)}
                 )
             )
             self._guard(self._mcap.finish)
@@ -603,7 +598,7 @@ class BagWriter:
                 target = self.directory / "metadata.yaml"
                 tmp = target.with_suffix(".yaml.tmp")
                 try:
-                    tmp.write_text(_yaml_dump({"rosbag2_bagfile_information": info}))
+                    tmp.write_text(yaml_text.dump({"rosbag2_bagfile_information": info}))
                     tmp.replace(target)
                 except OSError as exc:
                     raise BagWriteError(f"cannot write {str(target)!r}: {exc}") from exc
